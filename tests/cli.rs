@@ -82,3 +82,21 @@ fn generate_writes_a_compressed_packing() {
     assert!(code == 1 && err.contains("/nonexistent/dir/p.json") && !err.contains("panicked"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// H λ = 2.3 with N = 1500: the closest exact lattice (30 × 50 before the stretch) ends at
+/// box aspect 0.6 · 2.3 = 1.38, 17 % from 50/30; the command says so and names N = 1485
+/// (33 × 45 → 1.687, 1.2 %). The run is cut by `--max-steps` (exit 1, nothing written).
+#[test]
+fn generate_notes_a_box_aspect_the_lattice_cannot_reach() {
+    let out = "/nonexistent/never-written.json";
+    let args = ["generate", "--aspect", "2.3", "--orientation", "H", "--max-steps", "1000", "--quiet", "--out", out];
+    let (code, _, err) = polydem(&args);
+    println!("{err}");
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("note: lattice 30 × 50 gives a box of aspect 1.380"), "{err}");
+    assert!(err.contains("17 %") && err.contains("1485"), "{err}");
+    assert!(!std::path::Path::new(out).exists());
+    let (_, _, err) =
+        polydem(&["generate", "--aspect", "2.3", "--orientation", "V", "--max-steps", "1000", "--quiet", "--out", out]);
+    assert!(!err.contains("note:"), "V: lattice 75 × 20 → 1.630, within 5 %: {err}");
+}

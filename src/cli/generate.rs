@@ -15,21 +15,22 @@ use std::process::ExitCode;
 use super::{number_above, number_in};
 use crate::params::Material;
 use crate::sample::compress::{CompressParams, StopCriterion};
-use crate::sample::loose::LooseParams;
+use crate::sample::loose::{LooseParams, box_aspect_note, lattice_aspect, nearest_counts};
 use crate::sample::tessellation::{TessellationParams, lattice_shape};
 use crate::sample::{Orientation, generate, shape_summary, svg};
 
 /// Options of `polydem generate` (units in brackets).
 #[derive(Args, Debug, Clone)]
 pub struct GenerateArgs {
-    /// Number of grains N (one per lattice cell; N must factor as nx × ny close to
-    /// width/height).
+    /// Number of grains N (one per square lattice cell; N must factor as nx × ny close to
+    /// width/height, pre-compensated for the elongation: see `sample::loose`, "Box aspect").
     #[arg(long, default_value_t = 1500, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub particles: u64,
-    /// Width of the lattice in mean diameters (only the ratio width/height is used).
+    /// Width of the box in mean diameters, after elongation (only the ratio width/height is
+    /// used; the box ends as close to it as the factor pairs of N allow).
     #[arg(long, allow_negative_numbers = true, default_value_t = 50.0, value_parser = number_above(0.0, 1e6, ""))]
     pub width: f64,
-    /// Height of the lattice in mean diameters.
+    /// Height of the box in mean diameters, after elongation.
     #[arg(long, allow_negative_numbers = true, default_value_t = 30.0, value_parser = number_above(0.0, 1e6, ""))]
     pub height: f64,
     /// Aspect ratio λ of the stretch (1 = isotropic; the paper's elongated grains: 2.3).
@@ -73,36 +74,37 @@ fn parse_orientation(s: &str) -> Result<Orientation, String> {
 }
 
 /// The lattice `(nx, ny)` for `args`, or the error text (N that does not fit the shape).
+/// The lattice is chosen for the box after elongation (`sample::loose`, "Box aspect").
 pub fn check_lattice(a: &GenerateArgs) -> Result<(usize, usize), String> {
     let n = a.particles as usize;
-    let want = a.width / a.height;
-    let fits = |n: usize| {
+    let want = lattice_aspect(a.width / a.height, a.aspect, a.orientation);
+    let off = |n: usize| {
         let (nx, ny) = lattice_shape(n, want);
-        ((nx as f64 / ny as f64) / want).ln().abs() <= 2f64.ln()
+        ((nx as f64 / ny as f64) / want).ln().abs()
     };
-    if fits(n) {
+    if off(n) <= 2f64.ln() {
         return Ok(lattice_shape(n, want));
     }
     let (nx, ny) = lattice_shape(n, want);
-    let below = (1..n).rev().find(|m| fits(*m));
-    let above = (n + 1..).find(|m| fits(*m));
-    let near: Vec<String> = below.into_iter().chain(above).map(|m| m.to_string()).collect();
     Err(format!(
         "--particles {n}: the best lattice is {nx} × {ny}, more than a factor 2 away from \
-         --width/--height = {want:.3}; nearest counts that fit: {}",
-        near.join(", ")
+         the lattice aspect {want:.3} that --width/--height need at this elongation; nearest counts that fit: {}",
+        nearest_counts(n, |m| off(m) <= 2f64.ln())
     ))
 }
 
 /// Run `polydem generate`.
 pub fn run(a: &GenerateArgs) -> ExitCode {
+    if a.orientation == Orientation::Iso && a.aspect != 1.0 {
+        eprintln!("error: --aspect {} needs --orientation H, V, HR or VR (iso grains are not stretched)", a.aspect);
+        return ExitCode::from(2);
+    }
     if let Err(e) = check_lattice(a) {
         eprintln!("error: {e}");
         return ExitCode::from(2);
     }
-    if a.orientation == Orientation::Iso && a.aspect != 1.0 {
-        eprintln!("error: --aspect {} needs --orientation H, V, HR or VR (iso grains are not stretched)", a.aspect);
-        return ExitCode::from(2);
+    if let Some(note) = box_aspect_note(a.particles as usize, a.width / a.height, a.aspect, a.orientation) {
+        eprintln!("{note}");
     }
     let lp = LooseParams {
         tessellation: TessellationParams {

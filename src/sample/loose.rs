@@ -5,7 +5,8 @@
 //! 1. [`tessellate`] a jittered square lattice **periodic in x and y**, so that every grain
 //!    is a whole Voronoi cell (a clipped tessellation would give the boundary grains a
 //!    straight cut edge); the periodicity is dropped afterwards, the grains go into a box
-//!    closed by four walls ([`super::compress`]);
+//!    closed by four walls ([`super::compress`]). The lattice shape is chosen for the box
+//!    **after** elongation (see "Box aspect" below);
 //! 2. [`apply_orientation`] with aspect ratio λ (random rotations for HR / VR drawn from
 //!    [`Rng::stream`]`(seed, 1)`, independent of the site positions);
 //! 3. [`spread`] the centroids by a constant factor `f`.
@@ -23,11 +24,25 @@
 //! [`overlap_free_spread`] (bisection on the exact polygon overlap; for one pair the set of
 //! overlapping factors is an interval `[0, f*)`, so overlap is monotone in `f`).
 
+//! # Box aspect of elongated samples
+//!
+//! The elongation stretches the whole tessellation, box included, by `(s_x, s_y)`
+//! ([`Orientation::stretch_factors`]): a lattice of `nx × ny` square cells ends as a box of
+//! aspect `(nx/ny)·(s_x/s_y)`, i.e. `λ·nx/ny` for H/HR and `nx/(λ·ny)` for V/VR. To end
+//! with the requested `width / height` the lattice is chosen for the pre-compensated ratio
+//! [`lattice_aspect`]` = (width/height)·(s_y/s_x)`; the lattice stays square (the grains'
+//! elongation is λ, nothing else), and `nx·ny = N` exactly, so the box aspect is as close
+//! as the factor pairs of `N` allow. For N = 1500, 50 × 30 and λ = 2.3: iso 50 × 30
+//! (aspect 5/3 exactly); V 75 × 20 lattice → aspect 3.75/2.3 = 1.630 (2.2 % below 5/3);
+//! H 30 × 50 lattice → aspect 0.6·2.3 = 1.38 (17 % below; 1500 has no factor pair between
+//! 30/50 and 50/30 — N = 1485 = 33 × 45 gives 1.687). [`LooseSample::domain`] reports the
+//! box actually made.
+
 use glam::DVec2;
 
 use super::elongation::{Orientation, apply_orientation, spread};
 use super::rng::Rng;
-use super::tessellation::{Domain, TessellationError, TessellationParams, tessellate};
+use super::tessellation::{Domain, TessellationError, TessellationParams, lattice_shape, tessellate};
 use crate::geometry::{Polygon, overlap_convex, polygon_area, polygon_centroid};
 
 /// Spread factor used when none is given and the grains are not rotated (dimensionless).
@@ -101,7 +116,13 @@ pub fn loose_sample(p: &LooseParams) -> Result<LooseSample, LooseError> {
     if !(p.aspect.is_finite() && p.aspect >= 1.0) {
         return Err(LooseError::Aspect(p.aspect));
     }
-    let tp = TessellationParams { periodic_x: true, periodic_y: true, ..p.tessellation.clone() };
+    let (w, h) = (p.tessellation.width_d, p.tessellation.height_d);
+    let mut tp = TessellationParams { periodic_x: true, periodic_y: true, ..p.tessellation.clone() };
+    if w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0 {
+        // Only the ratio is used; a bad width or height is left for `tessellate` to report.
+        tp.width_d = lattice_aspect(w / h, p.aspect, p.orientation);
+        tp.height_d = 1.0;
+    }
     let mut t = tessellate(&tp).map_err(LooseError::Tessellation)?;
     let mut rng = Rng::stream(tp.seed, 1);
     let angles = apply_orientation(&mut t.cells, &mut t.domain, p.aspect, p.orientation, &mut rng);
@@ -133,6 +154,42 @@ pub fn loose_sample(p: &LooseParams) -> Result<LooseSample, LooseError> {
         mean_diameter: tp.mean_diameter,
         solid_area,
     })
+}
+
+/// The lattice aspect `nx/ny` that ends, after elongation, as a box of aspect
+/// `box_aspect` (= width/height): `box_aspect · s_y / s_x` (module docs, "Box aspect").
+pub fn lattice_aspect(box_aspect: f64, lambda: f64, orientation: Orientation) -> f64 {
+    let s = orientation.stretch_factors(lambda);
+    box_aspect * s.y / s.x
+}
+
+/// A note when the factor pairs of `n` leave the box more than 5 % from `box_aspect`
+/// (width/height) after elongation, naming nearby counts within 2 %; `None` otherwise.
+pub fn box_aspect_note(n: usize, box_aspect: f64, lambda: f64, orientation: Orientation) -> Option<String> {
+    let want = lattice_aspect(box_aspect, lambda, orientation);
+    let off = |m: usize| {
+        let (nx, ny) = lattice_shape(m, want);
+        ((nx as f64 / ny as f64) / want).ln().abs()
+    };
+    if !(want.is_finite() && want > 0.0) || n == 0 || off(n) <= 0.05 {
+        return None;
+    }
+    let (nx, ny) = lattice_shape(n, want);
+    let f = orientation.stretch_factors(lambda);
+    let made = nx as f64 / ny as f64 * f.x / f.y;
+    Some(format!(
+        "note: lattice {nx} × {ny} gives a box of aspect {made:.3} after elongation, {:.0} % from \
+         width/height = {box_aspect:.3}; counts within 2 %: {}",
+        100.0 * (made / box_aspect - 1.0).abs(),
+        nearest_counts(n, |m| off(m) <= 0.02)
+    ))
+}
+
+/// The nearest grain counts below and above `n` that satisfy `fits`, as text.
+pub fn nearest_counts(n: usize, fits: impl Fn(usize) -> bool) -> String {
+    let below = (1..n).rev().find(|m| fits(*m));
+    let above = (n + 1..4 * n + 4).find(|m| fits(*m));
+    below.into_iter().chain(above).map(|m| m.to_string()).collect::<Vec<_>>().join(", ")
 }
 
 /// Centroid, bounding radius and centred vertices of each cell.

@@ -42,7 +42,10 @@ pub use elongation::{
     rotation_safe_spread, spread, stretch,
 };
 pub use generate::{GenerateError, Generated, generate};
-pub use loose::{LooseError, LooseParams, LooseSample, loose_sample, overlap_free_spread};
+pub use loose::{
+    LooseError, LooseParams, LooseSample, box_aspect_note, lattice_aspect, loose_sample, nearest_counts,
+    overlap_free_spread,
+};
 pub use packing_file::{FORMAT, GrainProblem, GrainRecord, Packing, PackingError, VERSION};
 pub use preparation::Preparation;
 pub use rng::{Rng, SplitMix64};

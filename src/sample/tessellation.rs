@@ -18,7 +18,9 @@
 //! `width / height` in log ratio ([`lattice_shape`]). For the defaults (N = 1500, 50 × 30,
 //! d = 1 mm) that is `nx = 50`, `ny = 30`, `s = 0.886 227 mm`, `W = 44.311 mm`,
 //! `H = 26.587 mm`, so `W / d = 44.31`, `H / d = 26.59` (the paper's "50 × 30 diameters"
-//! counts lattice cells; after compression the box changes anyway).
+//! counts lattice cells; after compression the box changes anyway). For elongated samples
+//! [`super::loose_sample`] asks for the pre-compensated ratio, so that the box after the
+//! stretch has the requested aspect (`super::loose`, "Box aspect").
 //!
 //! # Method: exact half-plane clipping
 //!

@@ -5,7 +5,7 @@
 
 use super::config::ShearConfig;
 use crate::params::Material;
-use crate::sample::{CompressParams, LooseParams, Orientation, Packing, TessellationParams, generate};
+use crate::sample::{CompressParams, LooseParams, Orientation, Packing, TessellationParams, box_aspect_note, generate};
 
 /// Generate and compress the sample described by `config`.
 pub fn generate_for(config: &ShearConfig, progress: bool) -> Result<Packing, String> {
@@ -23,6 +23,10 @@ pub fn generate_for(config: &ShearConfig, progress: bool) -> Result<Packing, Str
         orientation,
         spread: None,
     };
+    let ratio = config.width / config.height;
+    if let Some(note) = box_aspect_note(config.particles, ratio, config.aspect, orientation) {
+        eprintln!("{note}");
+    }
     let material = Material { density: config.density, ..config.material() };
     let cp = CompressParams {
         pressure: config.pressure,

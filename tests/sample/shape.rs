@@ -125,3 +125,38 @@ fn spread_and_random_rotation_without_overlap() {
     rotate_randomly(&mut cells, &mut Rng::stream(5, 1));
     assert_eq!(max_relative_overlap(&cells, &domain, 1e-6), 0.0);
 }
+
+/// The box aspect after elongation (`polydem::sample::loose` docs, "Box aspect"): the lattice
+/// is chosen for `(W/H)·s_y/s_x`, so the stretched box ends near the requested 50 × 30 instead of
+/// `(5/3)·λ^{±1}`; exactly `(nx/ny)·s_x/s_y` for the factor pair of N closest to that ratio.
+#[test]
+fn elongated_box_keeps_the_requested_aspect() {
+    let want = 50.0 / 30.0;
+    for (n, o, lattice, max_off) in [
+        (1500, Orientation::Iso, (50.0, 30.0), 1e-12),
+        (1500, Orientation::V, (75.0, 20.0), 0.025),
+        (1500, Orientation::VR, (75.0, 20.0), 0.025),
+        (1500, Orientation::H, (30.0, 50.0), 0.18),
+        (1485, Orientation::H, (33.0, 45.0), 0.015),
+    ] {
+        let lambda = if o == Orientation::Iso { 1.0 } else { 2.3 };
+        let lp = LooseParams {
+            tessellation: TessellationParams { n_grains: n, seed: 4, ..TessellationParams::default() },
+            aspect: lambda,
+            orientation: o,
+            spread: None,
+        };
+        let s = loose_sample(&lp).unwrap();
+        let aspect = s.domain.width / s.domain.height;
+        let f = o.stretch_factors(lambda);
+        let exact = lattice.0 / lattice.1 * f.x / f.y;
+        println!(
+            "{o} N = {n}: box {:.3} × {:.3} d, aspect {aspect:.4} (requested {want:.4})",
+            s.domain.width / s.mean_diameter / s.spread,
+            s.domain.height / s.mean_diameter / s.spread
+        );
+        assert!((aspect / exact - 1.0).abs() < 1e-12, "{o}: {aspect} vs lattice {lattice:?} → {exact}");
+        assert!((aspect / want - 1.0).abs() < max_off, "{o}: aspect {aspect}");
+        assert_eq!(lattice_shape(n, lattice_aspect(want, lambda, o)), (lattice.0 as usize, lattice.1 as usize));
+    }
+}
