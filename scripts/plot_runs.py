@@ -9,6 +9,7 @@ SVG figures:
   OUT/directions.svg  θ_F, θ_I, θ_σ (degrees in [0°, 180°)) against γ
   OUT/profile.svg     rotation per unit strain against height y/h (steady window)
   OUT/orientation.svg polar histogram of grain orientations θ^p, initial and steady
+  OUT/table.md        the steady-state numbers of summary.json and profile.csv, one row a run
 
 Usage:
   pip install matplotlib numpy
@@ -22,6 +23,7 @@ import argparse
 import csv
 import json
 import os
+import tomllib
 
 import matplotlib
 
@@ -121,6 +123,53 @@ def orientation(runs, out):
     fig.savefig(os.path.join(out, "orientation." + FORMAT))
 
 
+def table(runs, out):
+    """Steady-window values: mean ± block error from summary.json, band from its shear_band,
+    rotation per unit strain from profile.csv (mean over layers of abs(Δθ)/Δγ and of the signed
+    Δθ/Δγ; a grain spinning at half the vorticity of a homogeneous flow gives ∓0.5)."""
+    cols = [
+        ("window γ", None),
+        ("F_s/F_n", "friction"),
+        ("e", "void_ratio"),
+        ("z", "coordination"),
+        ("θ_F (°)", "theta_fabric"),
+        ("θ_I (°)", "theta_inertia"),
+        ("θ_σ (°)", "theta_stress"),
+        ("F_yy−F_xx", "fabric_deviator"),
+        ("band (h)", None),
+        ("⟨abs Δθ⟩/Δγ", None),
+        ("⟨Δθ⟩/Δγ", None),
+        ("mean rotation at end (rad)", None),
+    ]
+    lines = ["| run | " + " | ".join(c for c, _ in cols) + " |", "|---" * (len(cols) + 1) + "|"]
+    for label, path, s in runs:
+        with open(os.path.join(path, "summary.json")) as f:
+            summ = json.load(f)
+        st = summ["steady_state"]
+        p = read_csv(os.path.join(path, "profile.csv"))
+        cells = []
+        for name, key in cols:
+            if key is not None:
+                m, e = st[key]["mean"], st[key]["error"]
+                digits = 1 if key.startswith("theta") else 3 if key in ("coordination", "fabric_deviator") else 4
+                cells.append(f"{m:.{digits}f} ± {e:.{digits}f}")
+            elif name == "window γ":
+                with open(os.path.join(path, "config.toml"), "rb") as f:
+                    start = tomllib.load(f).get("steady_from", float("nan"))
+                cells.append(f"{start:g}–{s['strain'][-1]:.2f}")
+            elif name == "band (h)":
+                cells.append(f"{summ['shear_band']['width']:.2f}")
+            elif name == "⟨abs Δθ⟩/Δγ":
+                cells.append(f"{np.mean(p['rotation_per_strain']):.3f}")
+            elif name == "⟨Δθ⟩/Δγ":
+                cells.append(f"{np.mean(p['signed_rotation_per_strain']):.3f}")
+            else:
+                cells.append(f"{s['mean_rotation'][-1]:.3f}")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    with open(os.path.join(out, "table.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("out")
@@ -136,7 +185,8 @@ def main():
     directions(runs, a.out, a.smooth)
     profile(runs, a.out)
     orientation(runs, a.out)
-    print(f"wrote {a.out}/{{macro,directions,profile,orientation}}.{FORMAT}")
+    table(runs, a.out)
+    print(f"wrote {a.out}/{{macro,directions,profile,orientation}}.{FORMAT} and table.md")
 
 
 if __name__ == "__main__":
