@@ -82,6 +82,13 @@ fn short_shear_run_from_a_packing_file_writes_the_output_directory() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert!(summary["steady_state"]["friction"]["mean"].is_number());
     assert!(summary["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+    // config.toml describes the grains sheared: the packing's count and seed (200, 9), not
+    // the defaults (1500, 1), and it says so.
+    let text = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    assert!(text.starts_with("# Grains from "), "{text}");
+    let cfg: toml::Value = toml::from_str(&text).unwrap();
+    assert_eq!(cfg["particles"].as_integer(), Some(200), "{text}");
+    assert_eq!(cfg["seed"].as_integer(), Some(9), "{text}");
 }
 
 #[test]

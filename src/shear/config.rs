@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 use crate::params::{IntegratorKind, Material};
-use crate::sample::Orientation;
+use crate::sample::{Orientation, Packing};
 
 /// Everything a shear run needs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -247,5 +247,38 @@ impl ShearConfig {
     /// The configuration as TOML (every key written out).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise the configuration: {e}\n"))
+    }
+
+    /// The configuration as run on `packing`: when the grains come from a packing file the
+    /// sample keys (`particles`, `aspect`, `orientation`, `seed`, `diameter`, `density`) are
+    /// replaced by that packing's, so `config.toml` describes the grains actually sheared
+    /// (the run reads them from the packing, not from these keys).
+    pub fn describing(&self, packing: &Packing) -> ShearConfig {
+        let mut c = self.clone();
+        if c.packing.is_some() {
+            c.particles = packing.grains.len();
+            c.seed = packing.seed;
+            c.diameter = packing.mean_diameter;
+            c.density = packing.density;
+            if let Some(p) = &packing.preparation {
+                c.aspect = p.aspect;
+                c.orientation = p.orientation.clone();
+            }
+        }
+        c
+    }
+
+    /// [`Self::to_toml`] of [`Self::describing`] `packing`, headed by a comment saying which
+    /// keys came from the packing file.
+    pub fn to_toml_for(&self, packing: &Packing) -> String {
+        let body = self.describing(packing).to_toml();
+        match &self.packing {
+            Some(path) => format!(
+                "# Grains from {}: particles, aspect, orientation, seed, diameter and density are that packing's;\n\
+                 # width and height only shape generated samples.\n{body}",
+                path.display()
+            ),
+            None => body,
+        }
     }
 }

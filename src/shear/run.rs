@@ -9,7 +9,7 @@
 //!    files hold everything computed so far.
 //!
 //! Files in the output directory: `config.toml` (the resolved configuration, written
-//! first), `series.csv` (flushed every row), `summary.json` (at the end).
+//! first; with `packing`, its sample keys are the packing's: [`ShearConfig::describing`]), `series.csv` (flushed every row), `summary.json` (at the end).
 //!
 //! Recordings (`rrd`, `vtk`; see [`crate::record`]) cover the shear phase: their writers are
 //! inserted when shearing begins and closed after the loop, whichever way it ended.
@@ -166,7 +166,7 @@ pub fn run_shear(config: &ShearConfig, packing: &Packing, out: &Path, progress: 
     let wall_start = Instant::now();
     io(out, std::fs::create_dir_all(out))?;
     let config_path = out.join("config.toml");
-    io(&config_path, std::fs::write(&config_path, config.to_toml()))?;
+    io(&config_path, std::fs::write(&config_path, config.to_toml_for(packing)))?;
     let mut cell = build_shear_cell(config, packing).map_err(RunError::Setup)?;
     let grains = packing.grains.len();
     let dt = cell.sim.clock().dt;
