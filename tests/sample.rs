@@ -7,6 +7,7 @@ use polydem::sample::*;
 mod compress;
 mod packing_file;
 mod shape;
+mod shipped;
 
 pub(crate) fn params(periodic_x: bool, periodic_y: bool, seed: u64) -> TessellationParams {
     TessellationParams { periodic_x, periodic_y, seed, ..TessellationParams::default() }
