@@ -125,7 +125,7 @@ def orientation(runs, out):
 
 def table(runs, out):
     """Steady-window values: mean ± block error from summary.json, band from its shear_band,
-    rotation per unit strain from profile.csv (mean over layers of abs(Δθ)/Δγ and of the signed
+    fabric anisotropy (F_1 − F_2)/(F_1 + F_2) of the mean fabric, rotation per unit strain from profile.csv (mean over layers of abs(Δθ)/Δγ and of the signed
     Δθ/Δγ; a grain spinning at half the vorticity of a homogeneous flow gives ∓0.5)."""
     cols = [
         ("window γ", None),
@@ -136,6 +136,7 @@ def table(runs, out):
         ("θ_I (°)", "theta_inertia"),
         ("θ_σ (°)", "theta_stress"),
         ("F_yy−F_xx", "fabric_deviator"),
+        ("fabric anisotropy", None),
         ("band (h)", None),
         ("⟨abs Δθ⟩/Δγ", None),
         ("⟨Δθ⟩/Δγ", None),
@@ -157,6 +158,10 @@ def table(runs, out):
                 with open(os.path.join(path, "config.toml"), "rb") as f:
                     start = tomllib.load(f).get("steady_from", float("nan"))
                 cells.append(f"{start:g}–{s['strain'][-1]:.2f}")
+            elif name == "fabric anisotropy":
+                # (F_1 − F_2)/(F_1 + F_2) of the mean tensor, frame-free.
+                fxx, fxy, fyy = (st[k]["mean"] for k in ("fabric_xx", "fabric_xy", "fabric_yy"))
+                cells.append(f"{np.hypot(fxx - fyy, 2.0 * fxy) / (fxx + fyy):.3f}")
             elif name == "band (h)":
                 cells.append(f"{summ['shear_band']['width']:.2f}")
             elif name == "⟨abs Δθ⟩/Δγ":
