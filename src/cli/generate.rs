@@ -15,7 +15,7 @@ use std::process::ExitCode;
 use super::{number_above, number_in};
 use crate::params::Material;
 use crate::sample::compress::{CompressParams, StopCriterion};
-use crate::sample::loose::{LooseParams, box_aspect_note, lattice_aspect, nearest_counts};
+use crate::sample::loose::{LooseParams, box_aspect_note, lattice_aspect, lattice_misfit, nearest_counts};
 use crate::sample::tessellation::{TessellationParams, lattice_shape};
 use crate::sample::{Orientation, generate, shape_summary, svg};
 
@@ -78,18 +78,15 @@ fn parse_orientation(s: &str) -> Result<Orientation, String> {
 pub fn check_lattice(a: &GenerateArgs) -> Result<(usize, usize), String> {
     let n = a.particles as usize;
     let want = lattice_aspect(a.width / a.height, a.aspect, a.orientation);
-    let off = |n: usize| {
-        let (nx, ny) = lattice_shape(n, want);
-        ((nx as f64 / ny as f64) / want).ln().abs()
-    };
-    if off(n) <= 2f64.ln() {
-        return Ok(lattice_shape(n, want));
-    }
+    let fits = |m: usize| lattice_misfit(m, want) <= 2f64.ln();
     let (nx, ny) = lattice_shape(n, want);
+    if fits(n) {
+        return Ok((nx, ny));
+    }
     Err(format!(
         "--particles {n}: the best lattice is {nx} × {ny}, more than a factor 2 away from \
          the lattice aspect {want:.3} that --width/--height need at this elongation; nearest counts that fit: {}",
-        nearest_counts(n, |m| off(m) <= 2f64.ln())
+        nearest_counts(n, fits)
     ))
 }
 

@@ -55,16 +55,22 @@ pub enum ColourBy {
     Orientation,
 }
 
+impl ColourBy {
+    /// The accepted names.
+    pub const NAMES: [(&'static str, Self); 4] = [
+        ("rotation", Self::Rotation),
+        ("velocity", Self::Velocity),
+        ("coordination", Self::Coordination),
+        ("orientation", Self::Orientation),
+    ];
+    /// The allowed values, as error messages say them.
+    pub const ALLOWED: &'static str = "one of rotation, velocity, coordination, orientation";
+}
+
 impl std::str::FromStr for ColourBy {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "rotation" => Ok(Self::Rotation),
-            "velocity" => Ok(Self::Velocity),
-            "coordination" => Ok(Self::Coordination),
-            "orientation" => Ok(Self::Orientation),
-            _ => Err(format!("{s}: must be one of rotation, velocity, coordination, orientation")),
-        }
+        parse_named(s, &Self::NAMES, Self::ALLOWED)
     }
 }
 
@@ -79,15 +85,23 @@ pub enum ForceFilter {
     AboveMean,
 }
 
+impl ForceFilter {
+    /// The accepted names.
+    pub const NAMES: [(&'static str, Self); 2] = [("all", Self::All), ("above_mean", Self::AboveMean)];
+    /// The allowed values, as error messages say them.
+    pub const ALLOWED: &'static str = "all or above_mean";
+}
+
 impl std::str::FromStr for ForceFilter {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "all" => Ok(Self::All),
-            "above_mean" => Ok(Self::AboveMean),
-            _ => Err(format!("{s}: must be all or above_mean")),
-        }
+        parse_named(s, &Self::NAMES, Self::ALLOWED)
     }
+}
+
+/// The value named `s` in `names`, or the error `"{s}: must be {allowed}"`.
+fn parse_named<T: Copy>(s: &str, names: &[(&str, T)], allowed: &str) -> Result<T, String> {
+    names.iter().find(|(n, _)| *n == s).map(|(_, v)| *v).ok_or_else(|| format!("{s}: must be {allowed}"))
 }
 
 /// Cost and size of a recording, for the summary.
@@ -185,10 +199,10 @@ pub fn validate(config: &ShearConfig) -> Result<(), ConfigError> {
         }
     }
     if config.rrd_colour.parse::<ColourBy>().is_err() {
-        return err("rrd_colour", config.rrd_colour.clone(), "one of rotation, velocity, coordination, orientation");
+        return err("rrd_colour", config.rrd_colour.clone(), ColourBy::ALLOWED);
     }
     if config.rrd_forces.parse::<ForceFilter>().is_err() {
-        return err("rrd_forces", config.rrd_forces.clone(), "all or above_mean");
+        return err("rrd_forces", config.rrd_forces.clone(), ForceFilter::ALLOWED);
     }
     Ok(())
 }

@@ -167,10 +167,7 @@ pub fn lattice_aspect(box_aspect: f64, lambda: f64, orientation: Orientation) ->
 /// (width/height) after elongation, naming nearby counts within 2 %; `None` otherwise.
 pub fn box_aspect_note(n: usize, box_aspect: f64, lambda: f64, orientation: Orientation) -> Option<String> {
     let want = lattice_aspect(box_aspect, lambda, orientation);
-    let off = |m: usize| {
-        let (nx, ny) = lattice_shape(m, want);
-        ((nx as f64 / ny as f64) / want).ln().abs()
-    };
+    let off = |m: usize| lattice_misfit(m, want);
     if !(want.is_finite() && want > 0.0) || n == 0 || off(n) <= 0.05 {
         return None;
     }
@@ -183,6 +180,13 @@ pub fn box_aspect_note(n: usize, box_aspect: f64, lambda: f64, orientation: Orie
         100.0 * (made / box_aspect - 1.0).abs(),
         nearest_counts(n, |m| off(m) <= 0.02)
     ))
+}
+
+/// How far the best lattice of `n` grains ([`lattice_shape`]) is from the aspect `want`:
+/// `|ln((nx/ny)/want)|`.
+pub fn lattice_misfit(n: usize, want: f64) -> f64 {
+    let (nx, ny) = lattice_shape(n, want);
+    ((nx as f64 / ny as f64) / want).ln().abs()
 }
 
 /// The nearest grain counts below and above `n` that satisfy `fits`, as text.
