@@ -1,14 +1,29 @@
-//! Throughput of a time step on a dense periodic packing of Voronoi grains, in
-//! particle-steps per second, at 1 and 2 threads (median of repeated runs).
+//! Throughput of the time step, in particle-steps per second (medians of repeated runs), of
+//! the fast engine and of the reference pipeline (the ECS systems, i.e. the step as it was
+//! before the engine), measured side by side in one run:
 //!
-//! Run: `cargo bench --bench step` (plain harness, no criterion).
+//! * `dense`: a dense packing of 1500 Voronoi grains (every cell enlarged by 0.2 %, so each
+//!   grain overlaps all its neighbours), periodic in x, no walls;
+//! * `shear`: the shear phase of the shipped packing `data/packing-iso-1500-s1.json` in the
+//!   paper's cell (walls at ±v/2, μ = 0.5), measuring every 80 steps as the default run does,
+//!   and without measurements;
+//! * `sweep`: the dense packing at 1 500, 6 000, 24 000 and 96 000 grains, engine only, each
+//!   size in its own process so its peak resident memory per grain can be read.
+//!
+//! Run: `cargo bench --bench step` (all parts) or `BENCH=shear cargo bench --bench step`;
+//! `REPEATS` (default 5) sets the repetitions per median; `REFERENCE=0` leaves the reference
+//! pipeline out (quick runs).
 
+use polydem::engine::Pipeline;
+use polydem::measure::MeasureEvery;
 use polydem::prelude::*;
-use polydem::sample::{TessellationParams, tessellate};
+use polydem::sample::{Packing, TessellationParams, tessellate};
+use polydem::shear::{ShearConfig, build_shear_cell_with};
 use std::time::Instant;
 
-fn packing(threads: usize) -> Simulation {
-    let tp = TessellationParams::default();
+fn dense(n: usize, threads: usize, pipeline: Pipeline) -> Simulation {
+    let (nx, ny) = lattice(n);
+    let tp = TessellationParams { n_grains: nx * ny, width_d: nx as f64, height_d: ny as f64, ..Default::default() };
     let t = tessellate(&tp).expect("tessellation");
     let params = SimParams {
         threads,
@@ -17,8 +32,7 @@ fn packing(threads: usize) -> Simulation {
         ..SimParams::default()
     };
     let mut b = SimulationBuilder::new(params);
-    // Every Voronoi cell enlarged by 0.2 % about its centroid: a dense packing in which
-    // each grain overlaps all its neighbours slightly (≈ 6 contacts per grain).
+    b.pipeline(pipeline);
     for poly in &t.cells {
         let c = polygon_centroid(&poly.vertices);
         let v: Vec<DVec2> = poly.vertices.iter().map(|p| c + (*p - c) * 1.002).collect();
@@ -27,26 +41,136 @@ fn packing(threads: usize) -> Simulation {
     b.build().expect("builds")
 }
 
-fn main() {
-    let steps: u64 = std::env::var("STEPS").ok().and_then(|s| s.parse().ok()).unwrap_or(200);
-    for threads in [1usize, 2] {
-        let mut rates = Vec::new();
-        for _ in 0..5 {
-            let mut sim = packing(threads);
-            sim.run(5);
-            let n = sim.world.query::<&ParticleId>().iter(&sim.world).count();
-            let t0 = Instant::now();
-            sim.run(steps);
-            let dt = t0.elapsed().as_secs_f64();
-            rates.push((n * steps as usize) as f64 / dt);
-            if rates.len() == 1 {
-                eprintln!("{threads} thread(s): {n} grains, {} contacts", sim.contact_count());
+/// A 5 : 3 lattice of about `n` sites.
+fn lattice(n: usize) -> (usize, usize) {
+    let ny = ((n as f64 * 3.0 / 5.0).sqrt()).round() as usize;
+    (n.div_ceil(ny), ny)
+}
+
+fn shear(threads: usize, pipeline: Pipeline, measure: bool) -> Simulation {
+    let packing = Packing::read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/packing-iso-1500-s1.json")).expect("packing");
+    let cfg = ShearConfig { threads, ..ShearConfig::default() };
+    let mut c = build_shear_cell_with(&cfg, &packing, pipeline).expect("cell");
+    let v = cfg.velocity;
+    c.sim.world.get_mut::<Wall>(c.top).unwrap().x = AxisControl::Velocity(-0.5 * v);
+    c.sim.world.get_mut::<Wall>(c.bottom).unwrap().x = AxisControl::Velocity(0.5 * v);
+    c.sim.world.insert_resource(MeasureEvery(if measure { 80 } else { 0 }));
+    c.sim
+}
+
+/// Median rate over `repeats` fresh simulations: `warm` steps untimed, then `steps` timed
+/// in calls of `chunk` steps.
+fn rate(mut make: impl FnMut() -> Simulation, warm: u64, steps: u64, chunk: u64, repeats: usize) -> (f64, usize) {
+    let mut rates = Vec::new();
+    let mut grains = 0;
+    for _ in 0..repeats {
+        let mut sim = make();
+        sim.run(warm);
+        grains = sim.world.query::<&ParticleId>().iter(&sim.world).count();
+        let t0 = Instant::now();
+        let mut done = 0;
+        while done < steps {
+            let k = chunk.min(steps - done);
+            sim.run(k);
+            done += k;
+        }
+        rates.push((grains as u64 * steps) as f64 / t0.elapsed().as_secs_f64());
+        if let Some(e) = sim.world.get_resource::<polydem::engine::Engine>() {
+            if std::env::var("PHASES").is_ok() {
+                let total: f64 = e.phase_seconds.iter().sum();
+                let share: Vec<String> = e.phase_seconds.iter().map(|t| format!("{:.0}%", 100.0 * t / total)).collect();
+                let all: u64 = e.pair_outcomes.iter().sum();
+                let o: Vec<String> = e.pair_outcomes.iter().map(|n| format!("{:.1}%", 100.0 * *n as f64 / all as f64)).collect();
+                eprintln!(
+                    "phases (predict, list, pairs, gather+correct, sync): {}; {} pairs; outcomes (skipped, circles apart, clipped apart, contact, contained): {}; {} list builds",
+                    share.join(" "),
+                    e.pair_count(),
+                    o.join(" "),
+                    e.rebuilds
+                );
             }
         }
-        rates.sort_by(|a, b| a.total_cmp(b));
-        println!(
-            "threads {threads}: median {:.3e} particle-steps/s (min {:.3e}, max {:.3e})",
-            rates[2], rates[0], rates[4]
-        );
+    }
+    rates.sort_by(|a, b| a.total_cmp(b));
+    (rates[rates.len() / 2], grains)
+}
+
+/// The reference measurement, unless `REFERENCE=0` (engine only, for quick runs).
+fn reference(f: impl FnOnce() -> (f64, usize)) -> (f64, usize) {
+    if std::env::var("REFERENCE").is_ok_and(|v| v == "0") { (f64::NAN, 0) } else { f() }
+}
+
+fn peak_rss_kb() -> f64 {
+    let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    s.lines()
+        .find(|l| l.starts_with("VmHWM:"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(f64::NAN)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    // Child process of the sweep: `--sweep-one N THREADS`.
+    if let Some(k) = args.iter().position(|a| a == "--sweep-one") {
+        let n: usize = args[k + 1].parse().unwrap();
+        let threads: usize = args[k + 2].parse().unwrap();
+        let steps = (3_000_000 / n as u64).clamp(20, 2000);
+        let (r, grains) = rate(|| dense(n, threads, Pipeline::Auto), 5, steps, steps, 3);
+        println!("{grains} {threads} {r:.6e} {:.3}", peak_rss_kb() * 1024.0 / grains as f64);
+        return;
+    }
+    // One engine run of the shear phase, for profilers: `--profile-shear STEPS THREADS`.
+    if let Some(k) = args.iter().position(|a| a == "--profile-shear") {
+        let steps: u64 = args[k + 1].parse().unwrap();
+        let threads: usize = args[k + 2].parse().unwrap();
+        let (r, _) = rate(|| shear(threads, Pipeline::Auto, true), 0, steps, 80, 1);
+        println!("{r:.4e} particle-steps/s");
+        return;
+    }
+    let parts = std::env::var("BENCH").unwrap_or_else(|_| "dense,shear,sweep".into());
+    let repeats: usize = std::env::var("REPEATS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
+    println!("| case | threads | engine (M p-s/s) | reference (M p-s/s) | engine / reference |");
+    println!("|---|---|---|---|---|");
+    let row = |case: &str, threads: usize, e: f64, r: f64| {
+        println!("| {case} | {threads} | {:.2} | {:.2} | {:.1} |", e / 1e6, r / 1e6, e / r);
+    };
+    if parts.contains("dense") {
+        for threads in [1, 2] {
+            let (e, _) = rate(|| dense(1500, threads, Pipeline::Auto), 5, 2000, 2000, repeats);
+            let (r, _) = reference(|| rate(|| dense(1500, threads, Pipeline::Reference), 5, 300, 300, repeats));
+            row("dense 1500", threads, e, r);
+        }
+    }
+    if parts.contains("shear") {
+        for threads in [1, 2] {
+            let (e, _) = rate(|| shear(threads, Pipeline::Auto, true), 500, 6000, 80, repeats);
+            let (r, _) = reference(|| rate(|| shear(threads, Pipeline::Reference, true), 500, 1000, 80, repeats));
+            row("shear, sampling every 80", threads, e, r);
+            let (e, _) = rate(|| shear(threads, Pipeline::Auto, false), 500, 6000, 6000, repeats);
+            let (r, _) = reference(|| rate(|| shear(threads, Pipeline::Reference, false), 500, 1000, 1000, repeats));
+            row("shear, no sampling", threads, e, r);
+        }
+    }
+    if parts.contains("sweep") {
+        println!();
+        println!("| grains | threads | engine (M p-s/s) | ns per particle-step | peak RSS per grain (B) |");
+        println!("|---|---|---|---|---|");
+        let exe = std::env::current_exe().expect("bench binary");
+        for n in [1500usize, 6000, 24000, 96000] {
+            for threads in [1usize, 2] {
+                let out = std::process::Command::new(&exe)
+                    .args(["--sweep-one", &n.to_string(), &threads.to_string()])
+                    .output()
+                    .expect("child");
+                let line = String::from_utf8_lossy(&out.stdout);
+                let f: Vec<f64> = line.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+                if f.len() == 4 {
+                    println!("| {} | {} | {:.2} | {:.0} | {:.0} |", f[0], f[1], f[2] / 1e6, 1e9 / f[2], f[3]);
+                } else {
+                    println!("| {n} | {threads} | failed: {} |", String::from_utf8_lossy(&out.stderr).trim());
+                }
+            }
+        }
     }
 }

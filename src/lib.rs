@@ -22,6 +22,7 @@
 pub mod cli;
 pub mod components;
 pub mod diagnostics;
+pub mod engine;
 pub mod geometry;
 pub mod laws;
 pub mod measure;

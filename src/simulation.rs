@@ -15,16 +15,27 @@ use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleConfigs};
 use bevy_ecs::system::ScheduleSystem;
 use std::any::{Any, TypeId};
 
+pub use crate::engine::Pipeline;
 use crate::params::{Clock, Materials, SimParams};
 use crate::schedule::{Step, configure_ladder};
 use crate::spawn::GrainSpec;
-use crate::systems::plugins::default_plugins;
+use crate::systems::plugins::{default_plugins, step_plugin_types};
 use crate::{components::*, diagnostics::Diagnostics};
 
 /// A unit of setup: adds systems and resources to the builder.
 pub trait Plugin: Any + Send + Sync {
     /// Add this plugin's systems and resources.
     fn build(&self, builder: &mut SimulationBuilder);
+
+    /// Whether this plugin's systems read or change the world only at synchronisation points:
+    /// under [`measure_due`](crate::measure::measure_due), at intervals listed in
+    /// [`SyncPoints`](crate::engine::SyncPoints), or not at all during a step. Then the fast
+    /// engine may run the step ([`crate::engine`]); a plugin that returns `false` (the
+    /// default) makes the simulation run the reference pipeline, whose components are exact
+    /// in every step.
+    fn runs_at_sync_points(&self) -> bool {
+        false
+    }
 }
 
 /// Why a simulation could not be built.
@@ -61,6 +72,8 @@ pub struct SimulationBuilder {
     plugins: Vec<Box<dyn Plugin>>,
     deny_ambiguities: bool,
     next_id: u32,
+    user_systems: bool,
+    pipeline: Pipeline,
 }
 
 impl SimulationBuilder {
@@ -71,7 +84,16 @@ impl SimulationBuilder {
         world.init_resource::<Diagnostics>();
         let mut schedule = Schedule::new(Step);
         configure_ladder(&mut schedule);
-        Self { world, schedule, params, plugins: default_plugins(), deny_ambiguities: false, next_id: 0 }
+        Self {
+            world,
+            schedule,
+            params,
+            plugins: default_plugins(),
+            deny_ambiguities: false,
+            next_id: 0,
+            user_systems: false,
+            pipeline: Pipeline::Auto,
+        }
     }
 
     /// Replace the material table (grains refer to it by [`MaterialId`]).
@@ -116,9 +138,35 @@ impl SimulationBuilder {
     }
 
     /// Add systems to the step schedule (give each a set, e.g. `.in_set(ForceSystems::Modify)`).
+    /// A simulation with systems added here runs the reference pipeline, whose components
+    /// are exact in every step (see [`crate::engine`]).
     pub fn add_systems<M>(&mut self, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) -> &mut Self {
         self.schedule.add_systems(systems);
+        self.user_systems = true;
         self
+    }
+
+    /// Choose the implementation of the step ([`Pipeline::Auto`] by default).
+    pub fn pipeline(&mut self, p: Pipeline) -> &mut Self {
+        self.pipeline = p;
+        self
+    }
+
+    /// Whether the fast engine can run this simulation's step: [`Pipeline::Auto`], the
+    /// default step plugins, the paper's law, no user systems, only plugins that run at
+    /// synchronisation points, and a period at least twice the list's reach.
+    fn engine_suits(&mut self, plugins: &[Box<dyn Plugin>]) -> bool {
+        if self.pipeline != Pipeline::Auto || self.user_systems {
+            return false;
+        }
+        let steps = step_plugin_types();
+        let ids: Vec<TypeId> = plugins.iter().map(|p| (**p).type_id()).collect();
+        let all_steps = steps.iter().all(|t| ids.iter().filter(|i| *i == t).count() == 1);
+        let others_sync = plugins.iter().filter(|p| !steps.contains(&(***p).type_id())).all(|p| p.runs_at_sync_points());
+        let law_default = self.world.get_resource::<crate::laws::ContactLaw>().is_none_or(|l| {
+            (l.normal.name(), l.tangential.name(), l.damping.name()) == ("area", "coulomb_spring", "viscous")
+        });
+        all_steps && others_sync && law_default && crate::engine::fits_period(&mut self.world, &self.params)
     }
 
     /// Make execution-order ambiguities a build error (tests do this).
@@ -170,8 +218,15 @@ impl SimulationBuilder {
             None => critical_time(&mut self.world).ok_or(BuildError::NoTimeStep)? * self.params.dt_fraction,
         };
         let plugins = std::mem::take(&mut self.plugins);
+        let fast = self.engine_suits(&plugins);
+        let steps = step_plugin_types();
         for plugin in &plugins {
-            plugin.build(&mut self);
+            if !(fast && steps.contains(&(**plugin).type_id())) {
+                plugin.build(&mut self);
+            }
+        }
+        if fast {
+            crate::engine::EnginePlugin.build(&mut self);
         }
         self.world.insert_resource(self.params.clone());
         self.world.insert_resource(Clock { dt, step: 0, time: 0.0 });
@@ -192,7 +247,7 @@ impl SimulationBuilder {
             .num_threads(threads)
             .build()
             .map_err(|e| BuildError::Parameter(format!("thread pool: {e}")))?;
-        Ok(Simulation { world: self.world, schedule: self.schedule, pool, threads })
+        Ok(Simulation { world: self.world, schedule: self.schedule, pool, threads, fast })
     }
 }
 
@@ -218,20 +273,36 @@ pub struct Simulation {
     pub schedule: Schedule,
     pool: rayon::ThreadPool,
     threads: usize,
+    fast: bool,
 }
 
 impl Simulation {
-    /// Advance one time step.
+    /// Advance one time step (the components are exact afterwards).
     pub fn step(&mut self) {
-        let (world, schedule) = (&mut self.world, &mut self.schedule);
-        self.pool.install(|| schedule.run(world));
+        self.run(1);
     }
 
-    /// Advance `n` time steps.
+    /// Advance `n` time steps. Between calls the components hold the exact state; a change
+    /// made to them between calls is taken into account by the next call.
     pub fn run(&mut self, n: u64) {
-        for _ in 0..n {
-            self.step();
+        if n == 0 {
+            return;
         }
+        let last = self.world.resource::<Clock>().step + n - 1;
+        if let Some(mut e) = self.world.get_resource_mut::<crate::engine::Engine>() {
+            e.request(last);
+        }
+        let (world, schedule) = (&mut self.world, &mut self.schedule);
+        self.pool.install(|| {
+            for _ in 0..n {
+                schedule.run(world);
+            }
+        });
+    }
+
+    /// Which implementation runs the step: `"engine"` (fast) or `"reference"`.
+    pub fn pipeline_name(&self) -> &'static str {
+        if self.fast { "engine" } else { "reference" }
     }
 
     /// The clock (Δt, step, time).

@@ -116,3 +116,17 @@ pub fn default_plugins() -> Vec<Box<dyn Plugin>> {
         Box::new(ClockPlugin),
     ]
 }
+
+/// The plugins whose systems make up the step; the fast engine replaces exactly these.
+pub fn step_plugin_types() -> [std::any::TypeId; 7] {
+    use std::any::TypeId;
+    [
+        TypeId::of::<IntegratorPlugin>(),
+        TypeId::of::<WallPlugin>(),
+        TypeId::of::<PeriodicPlugin>(),
+        TypeId::of::<DetectionPlugin>(),
+        TypeId::of::<CellListBroadPhasePlugin>(),
+        TypeId::of::<ForcePlugin>(),
+        TypeId::of::<ClockPlugin>(),
+    ]
+}

@@ -179,3 +179,57 @@ fn polygon_mass_properties_match_closed_forms() {
         assert!((mp.moment - i).abs() < 1e-12 * i, "N={n}: {} vs {i}", mp.moment);
     }
 }
+
+/// The fast kernel (stack buffers, unnormalised edges, shift passed in, passes skipped for
+/// edges whose half-plane holds `a`'s bounding disc) against the reference kernel on a
+/// shifted copy: the same overlap to 1e-12 of the polygon size.
+fn same_overlap(r: Option<Overlap>, f: Option<Overlap>, scale: f64) -> Result<(), String> {
+    match (r, f) {
+        (None, None) => Ok(()),
+        (Some(r), Some(f)) => {
+            let close = |x: DVec2, y: DVec2, s: f64| (x - y).length() <= 1e-12 * s;
+            let ok = (r.area - f.area).abs() <= 1e-12 * scale * scale
+                && close(r.centroid, f.centroid, scale)
+                && close(r.chord, f.chord, scale)
+                && (r.kind != OverlapKind::Crossing || close(r.normal, f.normal, 1e3))
+                && r.kind == f.kind;
+            if ok { Ok(()) } else { Err(format!("reference {r:?}\nfast {f:?}")) }
+        }
+        (r, f) => {
+            // Only an overlap at the area floor may be found by one and not the other.
+            let a = r.or(f).unwrap().area;
+            if a <= 1e-12 * scale * scale { Ok(()) } else { Err(format!("reference {r:?}\nfast {f:?}")) }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 4000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn fast_kernel_matches_the_reference_kernel((a, b, sx, _, _, _) in poly_strategy()) {
+        let shift = DVec2::new(sx.round() * 7.0, 0.0);
+        let b_home = moved(&b, -shift);
+        let reference = overlap_convex(&a, &b, 0.0);
+        let fast = overlap_convex_shifted(&a, &b_home, shift, 0.0);
+        let centre = polygon_centroid(&a);
+        let radius = a.iter().map(|p| (*p - centre).length()).fold(0.0, f64::max);
+        let within = overlap_convex_within(&a, Some((centre, radius)), &b_home, shift, 0.0);
+        prop_assert!(same_overlap(reference, fast, 1.0).is_ok(), "{}", same_overlap(reference, fast, 1.0).unwrap_err());
+        prop_assert!(same_overlap(reference, within, 1.0).is_ok(), "{}", same_overlap(reference, within, 1.0).unwrap_err());
+    }
+
+    /// The separating-axis bound never exceeds the true distance (zero when they overlap).
+    #[test]
+    fn separation_bound_is_below_the_distance((a, b, _, _, _, _) in poly_strategy()) {
+        let g = separation_lower_bound(&a, &b, DVec2::ZERO);
+        prop_assert!(g >= 0.0);
+        if overlap_convex(&a, &b, 0.0).is_some() {
+            prop_assert!(g <= 1e-12, "overlapping but bound {g}");
+        } else {
+            // The distance is at most the smallest vertex-to-vertex distance.
+            let d = a.iter().flat_map(|p| b.iter().map(move |q| (*p - *q).length())).fold(f64::INFINITY, f64::min);
+            prop_assert!(g <= d + 1e-12, "bound {g} above a vertex distance {d}");
+        }
+    }
+}

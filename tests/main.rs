@@ -7,6 +7,7 @@ mod cli;
 mod collisions;
 mod conservation;
 mod determinism;
+mod engine;
 mod friction;
 mod geometry;
 mod invariance;

@@ -3,10 +3,14 @@
 //! Everything here is pure (no ECS), in f64, and never panics or returns NaN for
 //! finite input.
 
+mod clip;
 mod overlap;
 mod polygon;
+mod separation;
 
+pub use clip::{STACK_VERTICES, overlap_convex_shifted, overlap_convex_within};
 pub use overlap::{Overlap, OverlapKind, overlap_convex};
+pub use separation::separation_lower_bound;
 pub use polygon::{
     MassProperties, Polygon, PolygonError, is_convex_ccw, mass_properties, polygon_area, polygon_centroid, rectangle,
     regular_polygon,

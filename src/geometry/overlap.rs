@@ -81,13 +81,13 @@ impl Overlap {
 
 /// Edge label: which polygon's boundary an edge of the clipped polygon lies on.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
-enum Side {
+pub(crate) enum Side {
     A,
     B,
 }
 
 #[inline]
-fn cross(a: DVec2, b: DVec2) -> f64 {
+pub(crate) fn cross(a: DVec2, b: DVec2) -> f64 {
     a.x * b.y - a.y * b.x
 }
 
@@ -112,7 +112,7 @@ pub fn overlap_convex(a: &[DVec2], b: &[DVec2], area_floor: f64) -> Option<Overl
         let mut s = s.borrow_mut();
         let (cur, nxt) = &mut *s;
         clip(a, b, cur, nxt);
-        summarize(cur, a, b, area_floor)
+        summarize(cur, a, b, DVec2::ZERO, area_floor)
     })
 }
 
@@ -163,8 +163,15 @@ fn clip(a: &[DVec2], b: &[DVec2], out: &mut Vec<(DVec2, Side)>, tmp: &mut Vec<(D
     }
 }
 
-/// Area, centroid and chord of a labelled clipped polygon.
-fn summarize(poly: &[(DVec2, Side)], a: &[DVec2], b: &[DVec2], area_floor: f64) -> Option<Overlap> {
+/// Area, centroid and chord of a labelled clipped polygon; `b` is used shifted by `shift`
+/// (only in the fallback normal of a contained overlap).
+pub(crate) fn summarize(
+    poly: &[(DVec2, Side)],
+    a: &[DVec2],
+    b: &[DVec2],
+    shift: DVec2,
+    area_floor: f64,
+) -> Option<Overlap> {
     let n = poly.len();
     if n < 3 {
         return None;
@@ -177,7 +184,7 @@ fn summarize(poly: &[(DVec2, Side)], a: &[DVec2], b: &[DVec2], area_floor: f64) 
     let mut last_cross = o;
     for i in 0..n {
         let (p, lp) = poly[i];
-        let (q, lq) = poly[(i + 1) % n];
+        let (q, lq) = poly[if i + 1 == n { 0 } else { i + 1 }];
         let (pp, qq) = (p - o, q - o);
         let w = cross(pp, qq);
         a2 += w;
@@ -214,7 +221,7 @@ fn summarize(poly: &[(DVec2, Side)], a: &[DVec2], b: &[DVec2], area_floor: f64) 
     } else {
         let kind = if first_cross.is_some() { OverlapKind::Pierced } else { OverlapKind::Contained };
         let ma = a.iter().fold(DVec2::ZERO, |s, p| s + *p) / a.len() as f64;
-        let mb = b.iter().fold(DVec2::ZERO, |s, p| s + *p) / b.len() as f64;
+        let mb = b.iter().fold(DVec2::ZERO, |s, p| s + (*p + shift)) / b.len() as f64;
         let d = mb - ma;
         let normal = if d.length() > 0.0 { d / d.length() } else { DVec2::X };
         Some(Overlap {

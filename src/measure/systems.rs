@@ -346,6 +346,10 @@ impl Default for MicroMeasurePlugin {
 }
 
 impl Plugin for MicroMeasurePlugin {
+    fn runs_at_sync_points(&self) -> bool {
+        true
+    }
+
     fn build(&self, b: &mut SimulationBuilder) {
         if !b.world.contains_resource::<MeasureEvery>() {
             b.world.insert_resource(MeasureEvery(self.every));

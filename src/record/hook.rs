@@ -16,6 +16,8 @@ pub fn start(config: &ShearConfig, world: &mut World, total: u64, sample_every: 
         return Ok(0);
     }
     let every = frame_interval(config.rrd_every, total, sample_every);
+    // Frames read the components: the fast engine synchronises at them.
+    world.get_resource_or_insert_with(crate::engine::SyncPoints::default).0.push(every);
     #[cfg(feature = "rerun")]
     if let Some(path) = &config.rrd {
         use super::rrd::{RrdOptions, RrdRecorder};

@@ -160,6 +160,10 @@ pub fn frame_due(step: u64, every: u64) -> bool {
 pub struct RecordPlugin;
 
 impl Plugin for RecordPlugin {
+    fn runs_at_sync_points(&self) -> bool {
+        true
+    }
+
     fn build(&self, b: &mut SimulationBuilder) {
         let vtk = vtk::write_vtk.run_if(resource_exists::<vtk::VtkWriter>);
         #[cfg(feature = "rerun")]

@@ -201,6 +201,10 @@ pub fn update_shear_strain(geometry: Res<ShearGeometry>, walls: Query<&Wall>, mu
 pub struct ShearMeasurePlugin;
 
 impl Plugin for ShearMeasurePlugin {
+    fn runs_at_sync_points(&self) -> bool {
+        true
+    }
+
     fn build(&self, b: &mut SimulationBuilder) {
         b.world.init_resource::<MacroSample>();
         b.world.init_resource::<ShearStrain>();

@@ -22,4 +22,4 @@ pub mod setup;
 pub use config::ShearConfig;
 pub use measure::{MacroSample, ShearGeometry};
 pub use run::{RunOutcome, run_shear};
-pub use setup::{ShearCell, build_shear_cell};
+pub use setup::{ShearCell, build_shear_cell, build_shear_cell_with};

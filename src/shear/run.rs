@@ -226,8 +226,10 @@ pub fn run_shear(config: &ShearConfig, packing: &Packing, out: &Path, progress: 
             ending = Ending::Interrupted;
             break;
         }
-        cell.sim.step();
-        steps += 1;
+        // Up to the next sample in one call (the engine synchronises at its end).
+        let chunk = (every - steps % every).min(total - steps);
+        cell.sim.run(chunk);
+        steps += chunk;
         if steps % every == 0 {
             let s = *cell.sim.world.resource::<MacroSample>();
             let r = row(&s, cell.sim.world.resource::<MicroTensors>());

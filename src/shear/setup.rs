@@ -92,6 +92,15 @@ fn classify(packing: &Packing, layer: f64) -> Vec<Layer> {
 /// Build the shear cell from `packing` with `config`'s material and loading. Walls start at
 /// rest (the driver settles the packing first, then sets the wall velocities).
 pub fn build_shear_cell(config: &ShearConfig, packing: &Packing) -> Result<ShearCell, SetupError> {
+    build_shear_cell_with(config, packing, crate::engine::Pipeline::Auto)
+}
+
+/// [`build_shear_cell`] with a chosen step implementation (the tests compare the two).
+pub fn build_shear_cell_with(
+    config: &ShearConfig,
+    packing: &Packing,
+    pipeline: crate::engine::Pipeline,
+) -> Result<ShearCell, SetupError> {
     let d = packing.mean_diameter;
     let width = packing.domain.width;
     let params = SimParams {
@@ -104,6 +113,7 @@ pub fn build_shear_cell(config: &ShearConfig, packing: &Packing) -> Result<Shear
         threads: config.threads,
     };
     let mut b = SimulationBuilder::new(params);
+    b.pipeline(pipeline);
     let mut material = config.material();
     material.density = packing.density;
     b.materials(vec![material]);

@@ -10,7 +10,8 @@ use glam::DVec2;
 
 use crate::prelude::*;
 
-fn geometry_of(o: &Overlap) -> ContactGeometry {
+/// The contact geometry of an overlap.
+pub fn contact_geometry(o: &Overlap) -> ContactGeometry {
     ContactGeometry {
         area: o.area,
         depth: o.depth(),
@@ -39,7 +40,7 @@ pub fn sync_contacts(
     for (p, r) in pairs.0.iter().zip(&results.0) {
         let Some(o) = r else { continue };
         let (i, j) = (p.i as usize, p.j as usize);
-        let geometry = geometry_of(o);
+        let geometry = contact_geometry(o);
         contained += geometry.contained as u64;
         let pair = ContactPair {
             i: table.entity[i],

@@ -1,0 +1,201 @@
+//! The engine's grains and walls: dense per-slot state (slot order = the grain query's order,
+//! as in [`GrainTable`](crate::tables::GrainTable)), the integrators on it, and the rigid
+//! walls.
+//!
+//! The arithmetic of the predictor and corrector is that of the ECS systems
+//! (`systems/integrate`, `systems/walls.rs`) operation for operation, and the state kept here
+//! is exactly the components' (velocities unscaled, Gear terms r₂…r₅ scaled): pulling it from
+//! the components and pushing it back changes no bit, so where the engine synchronises
+//! cannot change a result.
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+
+use crate::components::*;
+use crate::params::IntegratorKind;
+
+/// No wall: the grain is free.
+pub const FREE: u32 = u32::MAX;
+
+/// One grain's dynamic state and constants.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Body {
+    /// Centroid, wrapped into the periodic cell, m.
+    pub x: DVec2,
+    /// Angle, rad.
+    pub angle: f64,
+    /// Velocity, m/s.
+    pub v: DVec2,
+    /// Angular velocity, rad/s.
+    pub w: f64,
+    /// Gear terms r₂…r₅ of the position, m.
+    pub lin: [DVec2; 4],
+    /// Gear terms r₂…r₅ of the angle, rad.
+    pub ang: [f64; 4],
+    /// Periodic images crossed.
+    pub image: i32,
+    /// Total force of the last completed step, N.
+    pub force: DVec2,
+    /// Total torque of the last completed step, N·m.
+    pub torque: f64,
+    /// Sum of the contact forces only, N (the reference's `ForceAccumulator`).
+    pub contact_force: DVec2,
+    /// Sum of the contact torques only, N·m.
+    pub contact_torque: f64,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Moment of inertia, kg·m².
+    pub inertia: f64,
+    /// Bounding radius about the centroid, m.
+    pub radius: f64,
+    /// Area, m².
+    pub area: f64,
+    /// Index of the grain's wall in [`Walls`], or [`FREE`].
+    pub wall: u32,
+    /// Material index.
+    pub material: u16,
+    /// Bound on how far any point of the grain has moved since the engine started, summed
+    /// over the detections: `Σ |Δx| + R |Δθ|`, m.
+    pub motion: f64,
+    /// Unwrapped centroid at the last detection, m.
+    pub u_prev: DVec2,
+    /// Angle at the last detection, rad.
+    pub angle_prev: f64,
+}
+
+/// A rigid wall as the engine integrates it (the [`Wall`] component's state).
+#[derive(Clone, Debug)]
+pub struct WallState {
+    /// The wall entity.
+    pub entity: Entity,
+    /// Its component (control, mass, velocity, displacement, force).
+    pub wall: Wall,
+    /// Slots of its member grains, in slot order.
+    pub members: Vec<u32>,
+}
+
+/// All walls.
+pub type Walls = Vec<WallState>;
+
+/// Gear predictor (`systems/integrate/gear.rs`, same operations).
+#[inline]
+pub fn gear_predict(b: &mut Body, dt: f64) {
+    let mut r = [b.x, b.v * dt, b.lin[0], b.lin[1], b.lin[2], b.lin[3]];
+    predict(&mut r);
+    b.x = r[0];
+    b.v = r[1] / dt;
+    b.lin = [r[2], r[3], r[4], r[5]];
+    let mut q = [b.angle, b.w * dt, b.ang[0], b.ang[1], b.ang[2], b.ang[3]];
+    predict(&mut q);
+    b.angle = q[0];
+    b.w = q[1] / dt;
+    b.ang = [q[2], q[3], q[4], q[5]];
+}
+
+/// Gear corrector with this step's force and torque.
+#[inline]
+pub fn gear_correct(b: &mut Body, dt: f64) {
+    use crate::systems::integrate::gear::GEAR_CORRECTOR as C;
+    let half_dt2 = 0.5 * dt * dt;
+    let mut r = [b.x, b.v * dt, b.lin[0], b.lin[1], b.lin[2], b.lin[3]];
+    let delta = b.force / b.mass * half_dt2 - r[2];
+    for (rk, c) in r.iter_mut().zip(C) {
+        *rk += delta * c;
+    }
+    b.x = r[0];
+    b.v = r[1] / dt;
+    b.lin = [r[2], r[3], r[4], r[5]];
+    let mut q = [b.angle, b.w * dt, b.ang[0], b.ang[1], b.ang[2], b.ang[3]];
+    let delta = b.torque / b.inertia * half_dt2 - q[2];
+    for (qk, c) in q.iter_mut().zip(C) {
+        *qk += delta * c;
+    }
+    b.angle = q[0];
+    b.w = q[1] / dt;
+    b.ang = [q[2], q[3], q[4], q[5]];
+}
+
+#[inline]
+fn predict<T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T>>(r: &mut [T; 6]) {
+    r[0] = r[0] + r[1] + r[2] + r[3] + r[4] + r[5];
+    r[1] = r[1] + r[2] * 2.0 + r[3] * 3.0 + r[4] * 4.0 + r[5] * 5.0;
+    r[2] = r[2] + r[3] * 3.0 + r[4] * 6.0 + r[5] * 10.0;
+    r[3] = r[3] + r[4] * 4.0 + r[5] * 10.0;
+    r[4] = r[4] + r[5] * 5.0;
+}
+
+/// Velocity-Verlet first half-kick and drift with the previous step's force.
+#[inline]
+pub fn verlet_predict(b: &mut Body, dt: f64) {
+    b.v += b.force / b.mass * (0.5 * dt);
+    b.w += b.torque / b.inertia * (0.5 * dt);
+    b.x += b.v * dt;
+    b.angle += b.w * dt;
+}
+
+/// Velocity-Verlet second half-kick with this step's force.
+#[inline]
+pub fn verlet_correct(b: &mut Body, dt: f64) {
+    b.v += b.force / b.mass * (0.5 * dt);
+    b.w += b.torque / b.inertia * (0.5 * dt);
+}
+
+/// Predict a free grain with the chosen integrator.
+#[inline]
+pub fn predict_free(b: &mut Body, kind: IntegratorKind, dt: f64) {
+    match kind {
+        IntegratorKind::Gear => gear_predict(b, dt),
+        IntegratorKind::Verlet => verlet_predict(b, dt),
+    }
+}
+
+/// Correct a free grain with the chosen integrator.
+#[inline]
+pub fn correct_free(b: &mut Body, kind: IntegratorKind, dt: f64) {
+    match kind {
+        IntegratorKind::Gear => gear_correct(b, dt),
+        IntegratorKind::Verlet => verlet_correct(b, dt),
+    }
+}
+
+/// Walls' predictor (`systems/walls.rs::wall_predict`): prescribed axes take their
+/// velocity, every wall is displaced by `v Δt`.
+pub fn walls_predict(walls: &mut Walls, dt: f64) {
+    for w in walls.iter_mut() {
+        let w = &mut w.wall;
+        if let AxisControl::Velocity(v) = w.x {
+            w.velocity.x = v;
+        }
+        if let AxisControl::Velocity(v) = w.y {
+            w.velocity.y = v;
+        }
+        let d = w.velocity * dt;
+        w.displacement += d;
+    }
+}
+
+/// A wall member follows its wall: `x += v Δt`, `v = v_wall`, `ω = 0`.
+#[inline]
+pub fn member_predict(b: &mut Body, wall: &Wall, dt: f64) {
+    b.x += wall.velocity * dt;
+    b.v = wall.velocity;
+    b.w = 0.0;
+}
+
+/// Walls' force sums (member order) and their equations of motion on free axes.
+pub fn walls_correct(walls: &mut Walls, bodies: &[Body], dt: f64) {
+    for w in walls.iter_mut() {
+        let mut f = DVec2::ZERO;
+        for &m in &w.members {
+            f += bodies[m as usize].force;
+        }
+        let wall = &mut w.wall;
+        wall.force = f;
+        if let AxisControl::Force(applied) = wall.x {
+            wall.velocity.x += (f.x + applied) / wall.mass * dt;
+        }
+        if let AxisControl::Force(applied) = wall.y {
+            wall.velocity.y += (f.y + applied) / wall.mass * dt;
+        }
+    }
+}

@@ -1,0 +1,439 @@
+//! The fast step: the whole time step of the default plugins (predict, wrap, detect, contact
+//! law, sum, correct, walls) on dense arrays, with a neighbour list and persistent contacts.
+//!
+//! The ECS stays the model users see and the source of truth between calls: grains, walls
+//! and contacts are entities with their components. The engine (a resource, run by one
+//! system in [`StepSet::Predict`](crate::schedule::StepSet::Predict)) pulls their state at the
+//! start of every [`Simulation::run`](crate::simulation::Simulation::run) and writes it back
+//! — components, [`GrainTable`](crate::tables::GrainTable), contact entities,
+//! [`ForceAccumulator`](crate::tables::ForceAccumulator) — in every step where something reads
+//! it: a measurement step ([`MeasureEvery`](crate::measure::MeasureEvery)), a step listed in
+//! [`SyncPoints`], and the last step of each `run`. In between, the components hold the
+//! state of the last synchronisation.
+//!
+//! **The same numbers whatever the bookkeeping.** Every per-pair and per-grain result is a
+//! function of the current state alone, written to its own slot, and every sum runs in a
+//! fixed order (a grain's contact forces in pair-id order), so the result is bit-identical
+//! at any thread count, for any skin, and wherever the synchronisations fall. It agrees
+//! with the ECS pipeline (kept as the reference, [`Pipeline::Reference`]) to round-off: the
+//! sums run in another order and the clip kernel differs in its last bits.
+//!
+//! The simulation builder uses the engine ([`Pipeline::Auto`]) when the step is the default
+//! one: the default step plugins, the paper's contact law, no system added with
+//! [`SimulationBuilder::add_systems`](crate::simulation::SimulationBuilder::add_systems) and
+//! only plugins that declare they run at synchronisation points
+//! ([`Plugin::runs_at_sync_points`](crate::simulation::Plugin::runs_at_sync_points)).
+//! Anything else runs the reference pipeline, with the same physics.
+
+mod bodies;
+mod disjoint;
+mod neighbours;
+mod pairs;
+mod sync;
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+use rayon::prelude::*;
+
+pub use bodies::{Body, FREE, WallState};
+use disjoint::DisjointSlice;
+pub use neighbours::ListedPair;
+pub use pairs::{Pair, PairOutcome};
+
+use crate::params::{Clock, IntegratorKind, Material, PeriodicX};
+
+/// Which implementation of the step a simulation runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Pipeline {
+    /// The engine when the step is the default one, else the reference.
+    #[default]
+    Auto,
+    /// Always the ECS systems of the default plugins (the reference pipeline).
+    Reference,
+}
+
+/// Steps at which the engine must write the ECS state because a system reads it: every
+/// `k`-th completed step for each `k` listed (a recorder registers its frame interval here).
+#[derive(Resource, Clone, Debug, Default, PartialEq, Eq)]
+pub struct SyncPoints(pub Vec<u64>);
+
+/// Skin of the neighbour list as a fraction of the median bounding radius.
+pub const DEFAULT_SKIN_FRACTION: f64 = 0.1;
+
+/// Grains per parallel chunk.
+const GRAIN_CHUNK: usize = 128;
+/// Pairs per parallel chunk.
+const PAIR_CHUNK: usize = 256;
+
+/// The engine's state (see the module documentation).
+#[derive(Resource, Default)]
+pub struct Engine {
+    /// Skin of the neighbour list as a fraction of the median bounding radius.
+    pub skin_fraction: f64,
+    /// Neighbour-list builds so far.
+    pub rebuilds: u64,
+    /// Wall-clock seconds spent so far in each phase of the step: predict and place,
+    /// list builds, pairs (detection and law), gather and correct, synchronisation.
+    pub phase_seconds: [f64; 5],
+    /// Pair detections so far by outcome: skipped, circles apart, clipped apart, contact,
+    /// contact without contact line ([`pairs::PairOutcome`]).
+    pub pair_outcomes: [u64; 5],
+    /// Skip separated pairs while their gap cannot have closed (default on; the result is
+    /// the same either way, which a test checks).
+    pub skip_separated: bool,
+    pub(crate) ready: bool,
+    pub(crate) pull_next: bool,
+    pub(crate) sync_at: Option<u64>,
+    pub(crate) entities: Vec<Entity>,
+    pub(crate) ids: Vec<u32>,
+    pub(crate) shapes: Vec<*const crate::geometry::Polygon>,
+    pub(crate) bodies: Vec<Body>,
+    pub(crate) body_vertices: Vec<DVec2>,
+    pub(crate) vertices: Vec<DVec2>,
+    pub(crate) ranges: Vec<(u32, u32)>,
+    pub(crate) walls: Vec<WallState>,
+    pub(crate) pairs: Vec<Pair>,
+    pub(crate) listed: Vec<ListedPair>,
+    pub(crate) cells: neighbours::CellScratch,
+    pub(crate) incidence_start: Vec<u32>,
+    pub(crate) incidence: Vec<u32>,
+    pub(crate) x_ref: Vec<DVec2>,
+    pub(crate) skin: f64,
+    pub(crate) list_valid: bool,
+    pub(crate) materials: Vec<Material>,
+    pub(crate) material_count: usize,
+    pub(crate) integrator: IntegratorKind,
+    pub(crate) gravity: DVec2,
+    pub(crate) background_damping: f64,
+    pub(crate) periodic: Option<PeriodicX>,
+    pub(crate) dt: f64,
+    pub(crate) to_despawn: Vec<(Entity, u64)>,
+    pub(crate) pending_contacts: Vec<(u64, Entity, f64)>,
+    pub(crate) contacts_pending: bool,
+    pub(crate) queries: Option<sync::Queries>,
+}
+
+// SAFETY: the raw shape pointers are only compared, never dereferenced (they identify the
+// `Arc<Polygon>` a grain had when the engine read it).
+unsafe impl Send for Engine {}
+unsafe impl Sync for Engine {}
+
+impl Engine {
+    /// An engine with the default skin.
+    pub fn new() -> Self {
+        Self { skin_fraction: DEFAULT_SKIN_FRACTION, skip_separated: true, ..Default::default() }
+    }
+
+    /// Read the ECS at the next step and write it back at step `last` (the last step of a
+    /// `run` call).
+    pub fn request(&mut self, last: u64) {
+        self.pull_next = true;
+        self.sync_at = Some(last);
+    }
+
+    /// Listed pairs (for benchmarks and tests).
+    pub fn pair_count(&self) -> usize {
+        self.pairs.len()
+    }
+
+    fn sync_due(&self, world: &World, step: u64) -> bool {
+        let due = |k: u64| k > 0 && (step + 1) % k == 0;
+        self.sync_at == Some(step)
+            || world.get_resource::<crate::measure::MeasureEvery>().is_some_and(|m| due(m.0))
+            || world.get_resource::<SyncPoints>().is_some_and(|s| s.0.iter().any(|k| due(*k)))
+    }
+
+    /// One time step on `world`.
+    pub fn step(&mut self, world: &mut World) {
+        if self.pull_next || !self.ready {
+            self.pull(world);
+            self.pull_next = false;
+        }
+        let clock = *world.resource::<Clock>();
+        let dt = self.dt;
+        let due = self.sync_due(world, clock.step);
+        let mut clock_phase = PhaseClock::start();
+        bodies::walls_predict(&mut self.walls, dt);
+        let max_drift2 = self.predict_and_place();
+        clock_phase.lap(&mut self.phase_seconds[0]);
+        if !self.list_valid || max_drift2 > (0.5 * self.skin).powi(2) {
+            self.rebuild_list();
+        }
+        if self.contacts_pending {
+            self.merge_pending_contacts();
+        }
+        clock_phase.lap(&mut self.phase_seconds[1]);
+        if due {
+            self.fill_grain_table(world);
+        }
+        let contained = self.evaluate_pairs();
+        clock_phase.lap(&mut self.phase_seconds[2]);
+        let non_finite = self.gather_and_correct();
+        bodies::walls_correct(&mut self.walls, &self.bodies, dt);
+        clock_phase.lap(&mut self.phase_seconds[3]);
+        if contained > 0 || non_finite > 0 {
+            let mut d = world.resource_mut::<crate::diagnostics::Diagnostics>();
+            d.contained_contacts += contained;
+            d.non_finite_grains += non_finite;
+            d.note_step(clock.step);
+        }
+        if due {
+            self.push(world, clock.step);
+        }
+        clock_phase.lap(&mut self.phase_seconds[4]);
+    }
+
+    /// Predict every grain, wrap it into the cell, place its vertices; returns the largest
+    /// squared displacement since the neighbour list was built, m².
+    fn predict_and_place(&mut self) -> f64 {
+        let (kind, dt, periodic) = (self.integrator, self.dt, self.periodic);
+        let walls = &self.walls;
+        let ranges = &self.ranges;
+        let body_vertices = &self.body_vertices;
+        let x_ref = &self.x_ref;
+        let vertices = DisjointSlice::new(&mut self.vertices);
+        let period = periodic.map_or(0.0, |p| p.width);
+        self.bodies
+            .par_chunks_mut(GRAIN_CHUNK)
+            .enumerate()
+            .map(|(c, chunk)| {
+                let mut drift2: f64 = 0.0;
+                for (k, b) in chunk.iter_mut().enumerate() {
+                    let slot = c * GRAIN_CHUNK + k;
+                    if b.wall == FREE {
+                        bodies::predict_free(b, kind, dt);
+                    } else {
+                        bodies::member_predict(b, &walls[b.wall as usize].wall, dt);
+                    }
+                    if let Some(p) = periodic {
+                        let (w, n) = p.wrap(b.x.x);
+                        if n != 0 {
+                            b.x.x = w;
+                            b.image += n;
+                        }
+                    }
+                    let (s, co) = b.angle.sin_cos();
+                    let (v0, v1) = ranges[slot];
+                    // SAFETY: each slot's vertex range is its own; slots are split over chunks.
+                    let out = unsafe { vertices.range(v0 as usize, v1 as usize) };
+                    for (q, p) in out.iter_mut().zip(&body_vertices[v0 as usize..v1 as usize]) {
+                        *q = DVec2::new(co * p.x - s * p.y, s * p.x + co * p.y) + b.x;
+                    }
+                    let unwrapped = b.x + DVec2::new(b.image as f64 * period, 0.0);
+                    // No reference yet (no list built): the list is invalid anyway.
+                    let reference = x_ref.get(slot).copied().unwrap_or(DVec2::splat(f64::INFINITY));
+                    drift2 = drift2.max((unwrapped - reference).length_squared());
+                    b.motion += (unwrapped - b.u_prev).length() + b.radius * (b.angle - b.angle_prev).abs();
+                    b.u_prev = unwrapped;
+                    b.angle_prev = b.angle;
+                }
+                drift2
+            })
+            .reduce(|| 0.0, f64::max)
+    }
+
+    /// Overlap and contact law of every listed pair; returns the contacts without a contact
+    /// line.
+    fn evaluate_pairs(&mut self) -> u64 {
+        let ctx = pairs::PairContext {
+            bodies: &self.bodies,
+            vertices: &self.vertices,
+            ranges: &self.ranges,
+            materials: &self.materials,
+            period: self.periodic.map_or(0.0, |p| p.width),
+            dt: self.dt,
+            skip_separated: self.skip_separated,
+        };
+        let counts = self
+            .pairs
+            .par_chunks_mut(PAIR_CHUNK)
+            .map(|chunk| {
+                let mut n = [0u64; 5];
+                for p in chunk {
+                    n[pairs::evaluate(p, &ctx) as usize] += 1;
+                }
+                n
+            })
+            .reduce(|| [0; 5], |a, b| std::array::from_fn(|k| a[k] + b[k]));
+        for (total, n) in self.pair_outcomes.iter_mut().zip(counts) {
+            *total += n;
+        }
+        counts[pairs::PairOutcome::Contained as usize]
+    }
+
+    /// Sum each grain's contact forces (pair-id order), add body forces, correct; returns the
+    /// grains whose state is not finite.
+    fn gather_and_correct(&mut self) -> u64 {
+        let (kind, dt, g, nb) = (self.integrator, self.dt, self.gravity, self.background_damping);
+        let body_forces = g != DVec2::ZERO || nb != 0.0;
+        let pairs = &self.pairs;
+        let start = &self.incidence_start;
+        let incidence = &self.incidence;
+        self.bodies
+            .par_chunks_mut(GRAIN_CHUNK)
+            .enumerate()
+            .map(|(c, chunk)| {
+                let mut bad = 0u64;
+                for (k, b) in chunk.iter_mut().enumerate() {
+                    let slot = c * GRAIN_CHUNK + k;
+                    let (mut f, mut t) = (DVec2::ZERO, 0.0);
+                    for &e in &incidence[start[slot] as usize..start[slot + 1] as usize] {
+                        let p = &pairs[(e >> 1) as usize];
+                        if p.active {
+                            if e & 1 == 1 {
+                                f += p.force.vector;
+                                t += p.torque_j;
+                            } else {
+                                f += -p.force.vector;
+                                t += p.torque_i;
+                            }
+                        }
+                    }
+                    b.contact_force = f;
+                    b.contact_torque = t;
+                    if b.wall == FREE {
+                        let (mut fb, mut tb) = (DVec2::ZERO, 0.0);
+                        if body_forces {
+                            fb += b.mass * (g - nb * b.v);
+                            tb -= b.inertia * nb * b.w;
+                        }
+                        b.force = fb + f;
+                        b.torque = tb + t;
+                        bodies::correct_free(b, kind, dt);
+                    } else {
+                        b.force = f;
+                        b.torque = t;
+                    }
+                    let ok = b.x.is_finite() && b.v.is_finite() && b.angle.is_finite() && b.w.is_finite();
+                    bad += (!ok) as u64;
+                }
+                bad
+            })
+            .sum()
+    }
+
+    /// Build the neighbour list for the current positions, carrying contact state over.
+    fn rebuild_list(&mut self) {
+        neighbours::build_list(&self.bodies, &self.ids, self.periodic, self.skin, &mut self.cells, &mut self.listed);
+        let old = std::mem::take(&mut self.pairs);
+        let mut next = Vec::with_capacity(self.listed.len());
+        let mut k = 0;
+        for l in &self.listed {
+            while k < old.len() && old[k].key < l.key {
+                if let Some(e) = old[k].entity {
+                    self.to_despawn.push((e, old[k].key));
+                }
+                k += 1;
+            }
+            let mut p = Pair::new(l.i, l.j, l.shift0, l.key);
+            if k < old.len() && old[k].key == l.key {
+                let o = &old[k];
+                (p.active, p.xi, p.entity, p.geometry, p.force, p.wake) =
+                    (o.active, o.xi, o.entity, o.geometry, o.force, o.wake);
+                k += 1;
+            }
+            next.push(p);
+        }
+        for o in &old[k..] {
+            if let Some(e) = o.entity {
+                self.to_despawn.push((e, o.key));
+            }
+        }
+        self.pairs = next;
+        self.set_pair_constants();
+        // Incidence lists in pair order (pairs are sorted by id, so each grain's contacts
+        // are summed in the order of its partners' ids).
+        let n = self.bodies.len();
+        self.incidence_start.clear();
+        self.incidence_start.resize(n + 1, 0);
+        for p in &self.pairs {
+            self.incidence_start[p.i as usize + 1] += 1;
+            self.incidence_start[p.j as usize + 1] += 1;
+        }
+        for s in 0..n {
+            self.incidence_start[s + 1] += self.incidence_start[s];
+        }
+        self.incidence.clear();
+        self.incidence.resize(2 * self.pairs.len(), 0);
+        let mut fill: Vec<u32> = self.incidence_start[..n].to_vec();
+        for (q, p) in self.pairs.iter().enumerate() {
+            for (slot, is_j) in [(p.i, 0u32), (p.j, 1u32)] {
+                self.incidence[fill[slot as usize] as usize] = ((q as u32) << 1) | is_j;
+                fill[slot as usize] += 1;
+            }
+        }
+        let period = self.periodic.map_or(0.0, |p| p.width);
+        self.x_ref.clear();
+        self.x_ref.extend(self.bodies.iter().map(|b| b.x + DVec2::new(b.image as f64 * period, 0.0)));
+        self.list_valid = true;
+        self.rebuilds += 1;
+    }
+
+    /// Material, effective mass and area floor of every pair.
+    fn set_pair_constants(&mut self) {
+        let n = self.material_count.max(1);
+        for p in &mut self.pairs {
+            let (bi, bj) = (&self.bodies[p.i as usize], &self.bodies[p.j as usize]);
+            let m = (bi.material as usize).min(n - 1) * n + (bj.material as usize).min(n - 1);
+            p.set_constants(bi, bj, m as u32);
+        }
+    }
+}
+
+/// Laps of a stopwatch, added to the phase totals.
+struct PhaseClock(std::time::Instant);
+
+impl PhaseClock {
+    fn start() -> Self {
+        Self(std::time::Instant::now())
+    }
+    fn lap(&mut self, total: &mut f64) {
+        let now = std::time::Instant::now();
+        *total += (now - self.0).as_secs_f64();
+        self.0 = now;
+    }
+}
+
+/// The system that runs the engine for one step.
+pub fn engine_step(world: &mut World) {
+    world.resource_scope(|world, mut engine: Mut<Engine>| engine.step(world));
+}
+
+/// Installs the engine in place of the default step plugins: the engine's system, the
+/// clock, and the tables the measurements read.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct EnginePlugin;
+
+impl crate::simulation::Plugin for EnginePlugin {
+    fn build(&self, b: &mut crate::simulation::SimulationBuilder) {
+        use crate::schedule::StepSet;
+        use crate::tables::*;
+        b.world.init_resource::<GrainTable>();
+        b.world.init_resource::<CandidatePairs>();
+        b.world.init_resource::<NarrowResults>();
+        b.world.init_resource::<ContactIndex>();
+        b.world.init_resource::<ForceAccumulator>();
+        if !b.world.contains_resource::<crate::laws::ContactLaw>() {
+            b.world.insert_resource(crate::laws::ContactLaw::default());
+        }
+        b.world.insert_resource(Engine::new());
+        b.schedule.add_systems(engine_step.in_set(StepSet::Predict));
+        b.schedule.add_systems(crate::systems::clock::advance_clock.in_set(StepSet::Last));
+    }
+}
+
+/// Whether the periodic cell (if any) is wider than twice the neighbour list's reach, so a
+/// listed pair can keep the periodic image of its build.
+pub fn fits_period(world: &mut World, params: &crate::params::SimParams) -> bool {
+    let Some(p) = params.periodic_x else { return true };
+    let mut q = world.query::<&crate::components::Shape>();
+    let mut radii: Vec<f64> = q.iter(world).map(|s| s.0.bounding_radius()).collect();
+    if radii.is_empty() {
+        return true;
+    }
+    let mid = radii.len() / 2;
+    let median = *radii.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1;
+    let limit = neighbours::LARGE_RADIUS_FACTOR * median;
+    let r_max = radii.iter().copied().filter(|r| *r <= limit).fold(0.0, f64::max);
+    p.width > 2.0 * (2.0 * r_max + DEFAULT_SKIN_FRACTION * median)
+}

@@ -1,0 +1,216 @@
+//! The neighbour (Verlet) list: every pair of grains whose bounding circles are closer than
+//! a skin `s`, built with a cell list and a half stencil, kept until some grain has moved
+//! more than `s/2` since the build (bounding circles do not change under rotation, so any
+//! pair whose circles overlap is then still in the list).
+//!
+//! Pairs are stored with the smaller [`ParticleId`](crate::components::ParticleId) first and
+//! sorted by `(id_i, id_j)`; each keeps the periodic shift of its build in the unwrapped
+//! frame (`shift₀`), so the shift in the wrapped frame of any later step is
+//! `shift₀ + (n_j − n_i) L` with the grains' image counts `n`. Grains whose radius exceeds
+//! [`LARGE_RADIUS_FACTOR`] median radii (walls made of one long rectangle) are paired with
+//! every grain by a direct test; pairs of two wall members are left out (rigid walls do not
+//! act on each other).
+
+use glam::DVec2;
+
+use super::bodies::{Body, FREE};
+use crate::params::PeriodicX;
+pub use crate::systems::detection::broad_phase::LARGE_RADIUS_FACTOR;
+
+/// One listed pair of grain slots.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ListedPair {
+    /// Slot of the grain with the smaller id.
+    pub i: u32,
+    /// Slot of the other grain.
+    pub j: u32,
+    /// Periodic shift of `j` in the unwrapped frame, m (x only).
+    pub shift0: f64,
+    /// `(id_i << 32) | id_j`.
+    pub key: u64,
+}
+
+/// Scratch for the cell list, reused between builds.
+#[derive(Default, Debug)]
+pub struct CellScratch {
+    cell_of: Vec<u32>,
+    start: Vec<u32>,
+    items: Vec<u32>,
+    large: Vec<u32>,
+    radii: Vec<f64>,
+}
+
+/// The median bounding radius of the grains, m.
+pub fn median_radius(bodies: &[Body], scratch: &mut Vec<f64>) -> f64 {
+    scratch.clear();
+    scratch.extend(bodies.iter().map(|b| b.radius));
+    if scratch.is_empty() {
+        return 0.0;
+    }
+    let mid = scratch.len() / 2;
+    *scratch.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1
+}
+
+/// Minimum-image shift of `xj` towards `xi`, m.
+#[inline]
+fn wrapped_shift(periodic: Option<PeriodicX>, xi: f64, xj: f64) -> f64 {
+    periodic.map_or(0.0, |p| p.min_image_shift(xi, xj))
+}
+
+/// Build the list for the current (wrapped) positions into `out`, sorted by key.
+pub fn build_list(
+    bodies: &[Body],
+    ids: &[u32],
+    periodic: Option<PeriodicX>,
+    skin: f64,
+    scratch: &mut CellScratch,
+    out: &mut Vec<ListedPair>,
+) {
+    out.clear();
+    let n = bodies.len();
+    if n < 2 {
+        return;
+    }
+    let median = median_radius(bodies, &mut scratch.radii);
+    let limit = LARGE_RADIUS_FACTOR * median;
+    let consider = |a: usize, b: usize, out: &mut Vec<ListedPair>| {
+        let (ba, bb) = (&bodies[a], &bodies[b]);
+        if ba.wall != FREE && bb.wall != FREE {
+            return;
+        }
+        let shift = wrapped_shift(periodic, ba.x.x, bb.x.x);
+        let d = bb.x + DVec2::new(shift, 0.0) - ba.x;
+        let reach = ba.radius + bb.radius + skin;
+        if d.length_squared() > reach * reach {
+            return;
+        }
+        // Smaller id first; the shift always moves the second grain.
+        let (i, j, s) = if ids[a] < ids[b] { (a, b, shift) } else { (b, a, -shift) };
+        let images = match periodic {
+            Some(p) => (bodies[j].image - bodies[i].image) as f64 * p.width,
+            None => 0.0,
+        };
+        out.push(ListedPair {
+            i: i as u32,
+            j: j as u32,
+            shift0: s - images,
+            key: ((ids[i] as u64) << 32) | ids[j] as u64,
+        });
+    };
+    scratch.large.clear();
+    let mut r_max: f64 = 0.0;
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for (k, b) in bodies.iter().enumerate() {
+        if b.radius > limit {
+            scratch.large.push(k as u32);
+        } else {
+            r_max = r_max.max(b.radius);
+            lo = lo.min(b.x);
+            hi = hi.max(b.x);
+        }
+    }
+    let small = n - scratch.large.len();
+    let h = 2.0 * r_max + skin;
+    let grid = if small > 0 && lo.is_finite() && hi.is_finite() && h > 0.0 {
+        let extent = hi - lo;
+        let (x0, nx, wx) = match periodic {
+            Some(p) => {
+                let nx = (p.width / h).floor() as usize;
+                (p.x_min, nx, if nx > 0 { p.width / nx as f64 } else { h })
+            }
+            None => (lo.x, (extent.x / h).floor() as usize + 1, h),
+        };
+        let ny = (extent.y / h).floor() as usize + 1;
+        // A periodic row of fewer than three cells would meet itself in the stencil, and a
+        // far-flung grain must not blow up the grid: test all pairs directly then.
+        let ok = (periodic.is_none() || nx >= 3) && (nx as f64) * (ny as f64) <= (4 * small).max(16) as f64;
+        ok.then_some((x0, nx, wx, ny))
+    } else {
+        None
+    };
+    match grid {
+        Some((x0, nx, wx, ny)) => {
+            let cell = |p: DVec2| -> usize {
+                let cx = (((p.x - x0) / wx).floor().max(0.0) as usize).min(nx - 1);
+                let cy = (((p.y - lo.y) / h).floor().max(0.0) as usize).min(ny - 1);
+                cy * nx + cx
+            };
+            let ncell = nx * ny;
+            let s = scratch;
+            s.start.clear();
+            s.start.resize(ncell + 1, 0);
+            s.cell_of.clear();
+            s.cell_of.resize(n, u32::MAX);
+            for (k, b) in bodies.iter().enumerate() {
+                if b.radius <= limit {
+                    let c = cell(b.x);
+                    s.cell_of[k] = c as u32;
+                    s.start[c + 1] += 1;
+                }
+            }
+            for c in 0..ncell {
+                s.start[c + 1] += s.start[c];
+            }
+            s.items.clear();
+            s.items.resize(small, 0);
+            let mut fill = s.start.clone();
+            for k in 0..n {
+                let c = s.cell_of[k];
+                if c != u32::MAX {
+                    s.items[fill[c as usize] as usize] = k as u32;
+                    fill[c as usize] += 1;
+                }
+            }
+            let range = |c: usize| s.start[c] as usize..s.start[c + 1] as usize;
+            // Half stencil: the cell itself (later items only) and four forward neighbours.
+            const FORWARD: [(i64, i64); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
+            for cy in 0..ny {
+                for cx in 0..nx {
+                    let c = cy * nx + cx;
+                    let own = &s.items[range(c)];
+                    for (k, &a) in own.iter().enumerate() {
+                        for &b in &own[k + 1..] {
+                            consider(a as usize, b as usize, out);
+                        }
+                    }
+                    for (dx, dy) in FORWARD {
+                        let yy = cy as i64 + dy;
+                        if yy >= ny as i64 {
+                            continue;
+                        }
+                        let mut xx = cx as i64 + dx;
+                        if periodic.is_some() {
+                            xx = xx.rem_euclid(nx as i64);
+                        } else if xx < 0 || xx >= nx as i64 {
+                            continue;
+                        }
+                        let other = &s.items[range(yy as usize * nx + xx as usize)];
+                        for &a in own {
+                            for &b in other {
+                                consider(a as usize, b as usize, out);
+                            }
+                        }
+                    }
+                }
+            }
+            for (k, &l) in s.large.iter().enumerate() {
+                for m in 0..n {
+                    let is_large = bodies[m].radius > limit;
+                    // Large–small pairs once; large–large pairs once (the earlier large one).
+                    if m == l as usize || (is_large && s.large[..=k].contains(&(m as u32))) {
+                        continue;
+                    }
+                    consider(l as usize, m, out);
+                }
+            }
+        }
+        None => {
+            for a in 0..n {
+                for b in a + 1..n {
+                    consider(a, b, out);
+                }
+            }
+        }
+    }
+    out.sort_unstable_by_key(|p| p.key);
+}
