@@ -82,7 +82,7 @@ fn rate(mut make: impl FnMut() -> Simulation, warm: u64, steps: u64, chunk: u64,
                 let all: u64 = e.pair_outcomes.iter().sum();
                 let o: Vec<String> = e.pair_outcomes.iter().map(|n| format!("{:.1}%", 100.0 * *n as f64 / all as f64)).collect();
                 eprintln!(
-                    "phases (predict, list, pairs, gather+correct, sync): {}; {} pairs; outcomes (skipped, circles apart, clipped apart, contact, contained): {}; {} list builds",
+                    "phases (predict, list, pairs, gather+correct, sync): {}; {} pairs; outcomes (skipped, circles apart, clipped apart, contact detected, contained, contact from kept crossings): {}; {} list builds",
                     share.join(" "),
                     e.pair_count(),
                     o.join(" "),

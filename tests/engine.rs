@@ -8,8 +8,9 @@
 //!   different order and their clip kernels differ in the last bits, so they cannot agree
 //!   bit for bit; 1e-10 is many orders above round-off (≈1e-16 relative per operation).
 //! * Results independent of bookkeeping: the skin of the neighbour list, how a run is cut
-//!   into `run` calls (each call synchronises with the ECS), the thread count, and skipping
-//!   separated pairs whose gap cannot have closed change no bit of the state.
+//!   into `run` calls (each call synchronises with the ECS), the thread count, skipping
+//!   separated pairs whose gap cannot have closed, and keeping a contact's crossing edges
+//!   while they must hold change no bit of the state.
 
 use polydem::engine::{Engine, Pipeline};
 use polydem::prelude::*;
@@ -151,13 +152,13 @@ fn engine_gives_the_reference_forces_on_the_dense_and_the_sheared_packing() {
 }
 
 fn sheared_hash(threads: usize, skin: f64, chunks: &[u64]) -> (u64, u64) {
-    sheared_hash_with(threads, skin, chunks, true)
+    sheared_hash_with(threads, skin, chunks, true, true)
 }
 
-fn sheared_hash_with(threads: usize, skin: f64, chunks: &[u64], skip_separated: bool) -> (u64, u64) {
+fn sheared_hash_with(threads: usize, skin: f64, chunks: &[u64], skip: bool, reuse: bool) -> (u64, u64) {
     let mut c = cell(Pipeline::Auto, threads);
-    c.sim.world.resource_mut::<Engine>().skin_fraction = skin;
-    c.sim.world.resource_mut::<Engine>().skip_separated = skip_separated;
+    let mut e = c.sim.world.resource_mut::<Engine>();
+    (e.skin_fraction, e.skip_separated, e.reuse_crossings) = (skin, skip, reuse);
     for n in chunks {
         c.sim.run(*n);
     }
@@ -170,11 +171,13 @@ fn engine_state_does_not_depend_on_skin_run_calls_or_threads() {
     let (other_skin, rebuilds_other) = sheared_hash(2, 0.4, &[1200]);
     let (cut, _) = sheared_hash(2, 0.01, &[1, 299, 500, 400]);
     let (one_thread, _) = sheared_hash(1, 0.01, &[1200]);
-    let (every_pair_tested, _) = sheared_hash_with(2, 0.01, &[1200], false);
+    let (every_pair_tested, _) = sheared_hash_with(2, 0.01, &[1200], false, true);
+    let (crossings_rediscovered, _) = sheared_hash_with(2, 0.01, &[1200], true, false);
     eprintln!("list builds: skin 0.01 → {rebuilds}, skin 0.4 → {rebuilds_other}");
     assert!(rebuilds > rebuilds_other, "a thicker skin must rebuild less often");
     assert_eq!(base, other_skin, "skin changed the state");
     assert_eq!(base, cut, "synchronising with the ECS changed the state");
     assert_eq!(base, one_thread, "the thread count changed the state");
     assert_eq!(base, every_pair_tested, "skipping separated pairs changed the state");
+    assert_eq!(base, crossings_rediscovered, "keeping the crossing edges changed the state");
 }

@@ -233,3 +233,24 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6000, ..ProptestConfig::default() })]
+
+    /// Where two boundaries cross twice, the overlap from the crossing edges equals the clip
+    /// (to 1e-12 of the size); elsewhere the discovery declines and the clip is used.
+    #[test]
+    fn overlap_from_crossings_matches_the_clip((a, b, sx, _, _, _) in poly_strategy()) {
+        let shift = DVec2::new(sx.round() * 3.0, 0.0);
+        let b_home = moved(&b, -shift);
+        let reference = overlap_convex(&a, &b, 0.0);
+        if let Discovery::TwoCrossings(t, clearance) = discover(&a, &b_home, shift) {
+            prop_assert!(clearance >= 0.0);
+            let o = overlap_from_crossings(&a, &b_home, shift, &t, 0.0);
+            prop_assert!(reference.is_some_and(|r| r.kind == OverlapKind::Crossing), "two crossings but clip says {reference:?}");
+            if let Some(o) = o {
+                prop_assert!(same_overlap(reference, Some(o), 1.0).is_ok(), "{}", same_overlap(reference, Some(o), 1.0).unwrap_err());
+            }
+        }
+    }
+}

@@ -54,13 +54,6 @@ pub struct Body {
     pub wall: u32,
     /// Material index.
     pub material: u16,
-    /// Bound on how far any point of the grain has moved since the engine started, summed
-    /// over the detections: `Σ |Δx| + R |Δθ|`, m.
-    pub motion: f64,
-    /// Unwrapped centroid at the last detection, m.
-    pub u_prev: DVec2,
-    /// Angle at the last detection, rad.
-    pub angle_prev: f64,
 }
 
 /// A rigid wall as the engine integrates it (the [`Wall`] component's state).

@@ -75,12 +75,15 @@ pub struct Engine {
     /// Wall-clock seconds spent so far in each phase of the step: predict and place,
     /// list builds, pairs (detection and law), gather and correct, synchronisation.
     pub phase_seconds: [f64; 5],
-    /// Pair detections so far by outcome: skipped, circles apart, clipped apart, contact,
-    /// contact without contact line ([`pairs::PairOutcome`]).
-    pub pair_outcomes: [u64; 5],
+    /// Pair detections so far by outcome ([`PairOutcome`]): skipped, circles apart, clipped
+    /// apart, contact (detected), contact without contact line, contact from kept crossings.
+    pub pair_outcomes: [u64; 6],
     /// Skip separated pairs while their gap cannot have closed (default on; the result is
     /// the same either way, which a test checks).
     pub skip_separated: bool,
+    /// Keep a contact's crossing edges while they must hold (default on; the result is the
+    /// same either way, which a test checks).
+    pub reuse_crossings: bool,
     pub(crate) ready: bool,
     pub(crate) pull_next: bool,
     pub(crate) sync_at: Option<u64>,
@@ -121,7 +124,7 @@ unsafe impl Sync for Engine {}
 impl Engine {
     /// An engine with the default skin.
     pub fn new() -> Self {
-        Self { skin_fraction: DEFAULT_SKIN_FRACTION, skip_separated: true, ..Default::default() }
+        Self { skin_fraction: DEFAULT_SKIN_FRACTION, skip_separated: true, reuse_crossings: true, ..Default::default() }
     }
 
     /// Read the ECS at the next step and write it back at step `last` (the last step of a
@@ -223,9 +226,6 @@ impl Engine {
                     // No reference yet (no list built): the list is invalid anyway.
                     let reference = x_ref.get(slot).copied().unwrap_or(DVec2::splat(f64::INFINITY));
                     drift2 = drift2.max((unwrapped - reference).length_squared());
-                    b.motion += (unwrapped - b.u_prev).length() + b.radius * (b.angle - b.angle_prev).abs();
-                    b.u_prev = unwrapped;
-                    b.angle_prev = b.angle;
                 }
                 drift2
             })
@@ -243,18 +243,19 @@ impl Engine {
             period: self.periodic.map_or(0.0, |p| p.width),
             dt: self.dt,
             skip_separated: self.skip_separated,
+            reuse_crossings: self.reuse_crossings,
         };
         let counts = self
             .pairs
             .par_chunks_mut(PAIR_CHUNK)
             .map(|chunk| {
-                let mut n = [0u64; 5];
+                let mut n = [0u64; 6];
                 for p in chunk {
                     n[pairs::evaluate(p, &ctx) as usize] += 1;
                 }
                 n
             })
-            .reduce(|| [0; 5], |a, b| std::array::from_fn(|k| a[k] + b[k]));
+            .reduce(|| [0; 6], |a, b| std::array::from_fn(|k| a[k] + b[k]));
         for (total, n) in self.pair_outcomes.iter_mut().zip(counts) {
             *total += n;
         }
@@ -328,8 +329,8 @@ impl Engine {
             let mut p = Pair::new(l.i, l.j, l.shift0, l.key);
             if k < old.len() && old[k].key == l.key {
                 let o = &old[k];
-                (p.active, p.xi, p.entity, p.geometry, p.force, p.wake) =
-                    (o.active, o.xi, o.entity, o.geometry, o.force, o.wake);
+                (p.active, p.xi, p.entity, p.geometry, p.force) = (o.active, o.xi, o.entity, o.geometry, o.force);
+                (p.ref_d, p.ref_angles, p.budget, p.crossings) = (o.ref_d, o.ref_angles, o.budget, o.crossings);
                 k += 1;
             }
             next.push(p);

@@ -10,7 +10,9 @@ use glam::DVec2;
 
 use super::bodies::Body;
 use crate::components::{ContactForce, ContactGeometry};
-use crate::geometry::{overlap_convex_within, separation_lower_bound};
+use crate::geometry::{
+    Crossings, Discovery, Overlap, discover, overlap_convex_within, overlap_from_crossings, separation_lower_bound,
+};
 use crate::laws::{AreaNormal, CoulombSpring, DampingLaw, NormalLaw, TangentialLaw, ViscousDamping};
 use crate::params::Material;
 use crate::systems::detection::contacts::contact_geometry;
@@ -33,11 +35,20 @@ pub struct Pair {
     pub m_eff: f64,
     /// Smallest overlap area counted, m².
     pub area_floor: f64,
+    /// Sum of the two bounding radii, m.
+    pub reach: f64,
     /// Whether the pair overlaps (a contact) after this step's detection.
     pub active: bool,
-    /// A separated pair need not be tested while `motion_i + motion_j` is below this, m:
-    /// its gap cannot have closed (see [`evaluate`]).
-    pub wake: f64,
+    /// Relative position `x_j + shift − x_i` when the pair's budget was set, m.
+    pub ref_d: DVec2,
+    /// Angles of `i` and `j` then, rad.
+    pub ref_angles: (f64, f64),
+    /// How far the two grains may move relative to each other from that state before the
+    /// pair must be detected again, m (a gap for a separated pair, the crossings' clearance
+    /// for a contact; negative: detect every step). See [`evaluate`].
+    pub budget: f64,
+    /// Which edges cross, for a contact whose boundaries cross twice.
+    pub crossings: Option<Crossings>,
     /// Tangential spring ξ, m (zero when not in contact).
     pub xi: f64,
     /// The contact's entity, if it has been given one at a synchronisation.
@@ -63,8 +74,12 @@ impl Pair {
             material: 0,
             m_eff: 0.0,
             area_floor: 0.0,
+            reach: 0.0,
             active: false,
-            wake: 0.0,
+            ref_d: DVec2::ZERO,
+            ref_angles: (0.0, 0.0),
+            budget: -1.0,
+            crossings: None,
             xi: 0.0,
             entity: None,
             geometry: ContactGeometry::default(),
@@ -79,6 +94,7 @@ impl Pair {
         self.material = material;
         self.m_eff = 1.0 / (1.0 / bi.mass + 1.0 / bj.mass);
         self.area_floor = AREA_FLOOR_FRACTION * bi.area.min(bj.area);
+        self.reach = bi.radius + bj.radius;
     }
 }
 
@@ -98,6 +114,8 @@ pub struct PairContext<'a> {
     pub dt: f64,
     /// Whether separated pairs are skipped while their gap cannot have closed.
     pub skip_separated: bool,
+    /// Whether a contact's crossings are kept while they must hold.
+    pub reuse_crossings: bool,
 }
 
 /// Margin of the skipping test as a fraction of the pair's summed radii.
@@ -128,53 +146,84 @@ pub enum PairOutcome {
     Contact = 3,
     /// In contact without a contact line (one grain inside or through the other).
     Contained = 4,
+    /// In contact, its geometry from the crossing edges kept from an earlier step.
+    KnownCrossings = 5,
+}
+
+/// Full detection of a pair: bounding circles, then the crossings if the boundaries cross
+/// twice (kept in the pair with their clearance as its budget), else the clip.
+#[inline]
+fn detect(p: &mut Pair, va: &[DVec2], vb: &[DVec2], shift: DVec2, bi: &Body, d: DVec2) -> Option<Overlap> {
+    if d.length_squared() > p.reach * p.reach {
+        return None;
+    }
+    if let Discovery::TwoCrossings(t, clearance) = discover(va, vb, shift) {
+        if let Some(o) = overlap_from_crossings(va, vb, shift, &t, p.area_floor) {
+            p.crossings = Some(t);
+            p.budget = clearance - WAKE_MARGIN * p.reach;
+            return Some(o);
+        }
+    }
+    p.crossings = None;
+    p.budget = -1.0;
+    // The disc is widened by the margin so round-off in the vertices cannot matter.
+    overlap_convex_within(va, Some((bi.x, bi.radius * (1.0 + WAKE_MARGIN))), vb, shift, p.area_floor)
 }
 
 /// Detect and evaluate one pair.
 ///
-/// **Skipping separated pairs.** When a pair is found apart, a lower bound `g` of the
-/// distance between the two polygons is kept as `wake = M_i + M_j + g − ε`, where `M` is each
-/// grain's motion bound ([`Body::motion`]: no point of a grain moves further than
-/// `|Δx| + R|Δθ|` in a step). While `M_i + M_j < wake` the gap cannot have closed, so the
-/// test would find no overlap: skipping it changes nothing (a test compares the two). `ε` is
-/// [`WAKE_MARGIN`] × the pair's radii, far above the round-off of the vertex positions.
+/// **Detecting only what can have changed.** When a pair is detected its state is noted
+/// (relative position `d = x_j + shift − x_i`, both angles) with a budget: for a separated
+/// pair a lower bound of the gap between the polygons; for a contact whose boundaries cross
+/// twice, the clearance of its crossings ([`discover`]). Relative to each other no point of
+/// the two grains moves further than `|Δd| + R_i|Δθ_i| + R_j|Δθ_j|` (a chord is never longer
+/// than `R|Δθ|`), so while that stays below the budget the gap cannot have closed (the test
+/// would find no overlap: the pair is skipped) and no vertex can have changed side (the
+/// crossings hold: the overlap is computed from them, with the one formula discovery uses
+/// too). Either way the numbers are those of a full detection (tests compare the two). The
+/// budget is reduced by [`WAKE_MARGIN`] × the radii, far above the round-off of the vertices.
 #[inline]
 pub fn evaluate(p: &mut Pair, c: &PairContext) -> PairOutcome {
     let (i, j) = (p.i as usize, p.j as usize);
     let (bi, bj) = (&c.bodies[i], &c.bodies[j]);
-    let motion = bi.motion + bj.motion;
-    if !p.active && motion < p.wake {
-        return PairOutcome::Skipped;
-    }
     let shift = DVec2::new(current_shift(p, c.bodies, c.period), 0.0);
     let xj = bj.x + shift;
-    let reach = bi.radius + bj.radius;
-    let margin = WAKE_MARGIN * reach;
-    let distance2 = (xj - bi.x).length_squared();
+    let d = xj - bi.x;
+    let holds = p.budget > 0.0 && {
+        let turn = bi.radius * (bi.angle - p.ref_angles.0).abs() + bj.radius * (bj.angle - p.ref_angles.1).abs();
+        turn < p.budget && (d - p.ref_d).length_squared() < (p.budget - turn) * (p.budget - turn)
+    };
+    if !p.active && holds && c.skip_separated {
+        return PairOutcome::Skipped;
+    }
     let (a0, a1) = c.ranges[i];
     let (b0, b1) = c.ranges[j];
     let (va, vb) = (&c.vertices[a0 as usize..a1 as usize], &c.vertices[b0 as usize..b1 as usize]);
-    let overlap = if distance2 <= reach * reach {
-        // The disc is widened by the margin so round-off in the vertices cannot matter.
-        overlap_convex_within(va, Some((bi.x, bi.radius * (1.0 + WAKE_MARGIN))), vb, shift, p.area_floor)
-    } else {
-        None
+    let known = match p.crossings {
+        Some(t) if p.active && holds && c.reuse_crossings => overlap_from_crossings(va, vb, shift, &t, p.area_floor),
+        _ => None,
+    };
+    let reused = known.is_some();
+    let overlap = match known {
+        Some(o) => Some(o),
+        None => {
+            (p.ref_d, p.ref_angles) = (d, (bi.angle, bj.angle));
+            detect(p, va, vb, shift, bi, d)
+        }
     };
     let Some(o) = overlap else {
         p.active = false;
         p.xi = 0.0;
-        let circles_apart = distance2 > reach * reach;
-        if c.skip_separated {
-            let gap = if circles_apart { distance2.sqrt() - reach } else { separation_lower_bound(va, vb, shift) };
-            p.wake = motion + gap - margin;
-        }
+        p.crossings = None;
+        let circles_apart = d.length_squared() > p.reach * p.reach;
+        let gap = if circles_apart { d.length() - p.reach } else { separation_lower_bound(va, vb, shift) };
+        p.budget = gap - WAKE_MARGIN * p.reach;
         return if circles_apart { PairOutcome::CirclesApart } else { PairOutcome::Apart };
     };
     if !p.active {
         p.active = true;
         p.xi = 0.0;
     }
-    p.wake = 0.0;
     let g = contact_geometry(&o);
     let m = &c.materials[p.material as usize];
     let vi = point_velocity(bi.v, bi.w, g.point - bi.x);
@@ -194,5 +243,11 @@ pub fn evaluate(p: &mut Pair, c: &PairContext) -> PairOutcome {
     p.torque_j = lj.x * f.y - lj.y * f.x;
     p.torque_i = li.x * (-f.y) - li.y * (-f.x);
     p.geometry = g;
-    if g.contained { PairOutcome::Contained } else { PairOutcome::Contact }
+    if g.contained {
+        PairOutcome::Contained
+    } else if reused {
+        PairOutcome::KnownCrossings
+    } else {
+        PairOutcome::Contact
+    }
 }

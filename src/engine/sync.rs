@@ -93,7 +93,7 @@ impl Engine {
             .collect();
         let (old_entities, old_shapes) = (std::mem::take(&mut self.entities), std::mem::take(&mut self.shapes));
         self.ids.clear();
-        let old_bodies = std::mem::take(&mut self.bodies);
+        self.bodies.clear();
         self.body_vertices.clear();
         self.ranges.clear();
         for (e, id, shape, x, a, v, w, m, i, mat, img, gear, f, t, member) in q.grains_read.iter(world) {
@@ -132,25 +132,11 @@ impl Engine {
                 area: shape.0.area(),
                 wall,
                 material: mat.0,
-                motion: 0.0,
-                u_prev: DVec2::ZERO,
-                angle_prev: a.0,
             });
         }
         self.vertices.resize(self.body_vertices.len(), DVec2::ZERO);
         let same = self.ready && old_entities == self.entities && old_shapes == self.shapes;
         let period = self.periodic.map_or(0.0, |p| p.width);
-        if same {
-            // Motion bounds continue from the last detection (a change the user made between
-            // calls is then counted as motion in the next step).
-            for (b, o) in self.bodies.iter_mut().zip(&old_bodies) {
-                (b.motion, b.u_prev, b.angle_prev) = (o.motion, o.u_prev, o.angle_prev);
-            }
-        } else {
-            for b in &mut self.bodies {
-                b.u_prev = b.x + DVec2::new(b.image as f64 * period, 0.0);
-            }
-        }
         if !same {
             // Slots changed: the pairs refer to nothing; contacts come from the ECS below.
             self.pairs.clear();
@@ -325,7 +311,7 @@ impl Engine {
                 k += 1;
             } else {
                 if p.active {
-                    p.wake = 0.0; // its contact was removed: test it again
+                    p.budget = -1.0; // its contact was removed: detect it again
                 }
                 (p.active, p.entity, p.xi) = (false, None, 0.0);
             }

@@ -4,10 +4,12 @@
 //! finite input.
 
 mod clip;
+mod crossing;
 mod overlap;
 mod polygon;
 mod separation;
 
+pub use crossing::{Crossings, Discovery, MAX_CROSSING_VERTICES, discover, overlap_from_crossings};
 pub use clip::{STACK_VERTICES, overlap_convex_shifted, overlap_convex_within};
 pub use overlap::{Overlap, OverlapKind, overlap_convex};
 pub use separation::separation_lower_bound;
