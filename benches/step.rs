@@ -115,16 +115,18 @@ fn main() {
     if let Some(k) = args.iter().position(|a| a == "--sweep-one") {
         let n: usize = args[k + 1].parse().unwrap();
         let threads: usize = args[k + 2].parse().unwrap();
-        let steps = (3_000_000 / n as u64).clamp(20, 2000);
-        let (r, grains) = rate(|| dense(n, threads, Pipeline::Auto), 5, steps, steps, 3);
+        // The same steps at every size (the packing relaxes as it runs, so the workload
+        // changes with time, not with N): past the first detections, then 300 timed.
+        let (r, grains) = rate(|| dense(n, threads, Pipeline::Auto), 100, 300, 300, 3);
         println!("{grains} {threads} {r:.6e} {:.3}", peak_rss_kb() * 1024.0 / grains as f64);
         return;
     }
-    // One engine run of the shear phase, for profilers: `--profile-shear STEPS THREADS`.
+    // One run of the shear phase, for profilers: `--profile-shear STEPS THREADS [reference]`.
     if let Some(k) = args.iter().position(|a| a == "--profile-shear") {
         let steps: u64 = args[k + 1].parse().unwrap();
         let threads: usize = args[k + 2].parse().unwrap();
-        let (r, _) = rate(|| shear(threads, Pipeline::Auto, true), 0, steps, 80, 1);
+        let pipeline = if args.get(k + 3).is_some_and(|a| a == "reference") { Pipeline::Reference } else { Pipeline::Auto };
+        let (r, _) = rate(|| shear(threads, pipeline, true), 0, steps, 80, 1);
         println!("{r:.4e} particle-steps/s");
         return;
     }

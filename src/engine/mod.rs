@@ -38,7 +38,7 @@ use rayon::prelude::*;
 pub use bodies::{Body, FREE, WallState};
 use disjoint::DisjointSlice;
 pub use neighbours::ListedPair;
-pub use pairs::{Pair, PairOutcome};
+pub use pairs::{Pair, PairForce, PairOutcome};
 
 use crate::params::{Clock, IntegratorKind, Material, PeriodicX};
 
@@ -96,6 +96,9 @@ pub struct Engine {
     pub(crate) ranges: Vec<(u32, u32)>,
     pub(crate) walls: Vec<WallState>,
     pub(crate) pairs: Vec<Pair>,
+    pub(crate) pair_forces: Vec<PairForce>,
+    pub(crate) pairs_scratch: Vec<Pair>,
+    pub(crate) incidence_fill: Vec<u32>,
     pub(crate) listed: Vec<ListedPair>,
     pub(crate) cells: neighbours::CellScratch,
     pub(crate) incidence_start: Vec<u32>,
@@ -169,7 +172,7 @@ impl Engine {
         if due {
             self.fill_grain_table(world);
         }
-        let contained = self.evaluate_pairs();
+        let contained = self.evaluate_pairs(due);
         clock_phase.lap(&mut self.phase_seconds[2]);
         let non_finite = self.gather_and_correct();
         bodies::walls_correct(&mut self.walls, &self.bodies, dt);
@@ -234,7 +237,7 @@ impl Engine {
 
     /// Overlap and contact law of every listed pair; returns the contacts without a contact
     /// line.
-    fn evaluate_pairs(&mut self) -> u64 {
+    fn evaluate_pairs(&mut self, with_penetration: bool) -> u64 {
         let ctx = pairs::PairContext {
             bodies: &self.bodies,
             vertices: &self.vertices,
@@ -244,14 +247,20 @@ impl Engine {
             dt: self.dt,
             skip_separated: self.skip_separated,
             reuse_crossings: self.reuse_crossings,
+            penetration: with_penetration,
         };
+        self.pair_forces.resize(self.pairs.len(), PairForce::default());
         let counts = self
             .pairs
             .par_chunks_mut(PAIR_CHUNK)
-            .map(|chunk| {
+            .zip(self.pair_forces.par_chunks_mut(PAIR_CHUNK))
+            .map(|(chunk, out)| {
                 let mut n = [0u64; 6];
-                for p in chunk {
-                    n[pairs::evaluate(p, &ctx) as usize] += 1;
+                for (p, o) in chunk.iter_mut().zip(out) {
+                    n[pairs::evaluate(p, o, &ctx) as usize] += 1;
+                    if p.active {
+                        (o.force, o.torque_i, o.torque_j) = (p.force.vector, p.torques.0, p.torques.1);
+                    }
                 }
                 n
             })
@@ -267,7 +276,7 @@ impl Engine {
     fn gather_and_correct(&mut self) -> u64 {
         let (kind, dt, g, nb) = (self.integrator, self.dt, self.gravity, self.background_damping);
         let body_forces = g != DVec2::ZERO || nb != 0.0;
-        let pairs = &self.pairs;
+        let pairs = &self.pair_forces;
         let start = &self.incidence_start;
         let incidence = &self.incidence;
         self.bodies
@@ -282,10 +291,10 @@ impl Engine {
                         let p = &pairs[(e >> 1) as usize];
                         if p.active {
                             if e & 1 == 1 {
-                                f += p.force.vector;
+                                f += p.force;
                                 t += p.torque_j;
                             } else {
-                                f += -p.force.vector;
+                                f += -p.force;
                                 t += p.torque_i;
                             }
                         }
@@ -316,8 +325,11 @@ impl Engine {
     /// Build the neighbour list for the current positions, carrying contact state over.
     fn rebuild_list(&mut self) {
         neighbours::build_list(&self.bodies, &self.ids, self.periodic, self.skin, &mut self.cells, &mut self.listed);
-        let old = std::mem::take(&mut self.pairs);
-        let mut next = Vec::with_capacity(self.listed.len());
+        // The previous list goes to a scratch buffer (no allocation once sizes settle).
+        let mut old = std::mem::take(&mut self.pairs_scratch);
+        std::mem::swap(&mut old, &mut self.pairs);
+        let next = &mut self.pairs;
+        next.clear();
         let mut k = 0;
         for l in &self.listed {
             while k < old.len() && old[k].key < l.key {
@@ -340,7 +352,7 @@ impl Engine {
                 self.to_despawn.push((e, o.key));
             }
         }
-        self.pairs = next;
+        self.pairs_scratch = old;
         self.set_pair_constants();
         // Incidence lists in pair order (pairs are sorted by id, so each grain's contacts
         // are summed in the order of its partners' ids).
@@ -356,7 +368,9 @@ impl Engine {
         }
         self.incidence.clear();
         self.incidence.resize(2 * self.pairs.len(), 0);
-        let mut fill: Vec<u32> = self.incidence_start[..n].to_vec();
+        let fill = &mut self.incidence_fill;
+        fill.clear();
+        fill.extend_from_slice(&self.incidence_start[..n]);
         for (q, p) in self.pairs.iter().enumerate() {
             for (slot, is_j) in [(p.i, 0u32), (p.j, 1u32)] {
                 self.incidence[fill[slot as usize] as usize] = ((q as u32) << 1) | is_j;

@@ -38,6 +38,7 @@ pub struct CellScratch {
     items: Vec<u32>,
     large: Vec<u32>,
     radii: Vec<f64>,
+    fill: Vec<u32>,
 }
 
 /// The median bounding radius of the grains, m.
@@ -153,7 +154,9 @@ pub fn build_list(
             }
             s.items.clear();
             s.items.resize(small, 0);
-            let mut fill = s.start.clone();
+            s.fill.clear();
+            s.fill.extend_from_slice(&s.start);
+            let fill = &mut s.fill;
             for k in 0..n {
                 let c = s.cell_of[k];
                 if c != u32::MAX {

@@ -57,10 +57,22 @@ pub struct Pair {
     pub geometry: ContactGeometry,
     /// Contact force on `j` of this step (valid when `active`).
     pub force: ContactForce,
+    /// Torques of the force on `i` and on `j` about their centroids (`j`'s shifted), N·m.
+    pub torques: (f64, f64),
+}
+
+/// What the force sum of a step reads of a pair (kept apart from [`Pair`] so the per-grain
+/// gather touches 40 bytes per pair, not the whole pair).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PairForce {
+    /// Contact force on `j`, N (the opposite acts on `i`).
+    pub force: DVec2,
     /// Torque of the force on `i` about its centroid, N·m.
     pub torque_i: f64,
     /// Torque of the force on `j` about its (shifted) centroid, N·m.
     pub torque_j: f64,
+    /// Whether the pair is in contact this step.
+    pub active: bool,
 }
 
 impl Pair {
@@ -84,8 +96,7 @@ impl Pair {
             entity: None,
             geometry: ContactGeometry::default(),
             force: ContactForce::default(),
-            torque_i: 0.0,
-            torque_j: 0.0,
+            torques: (0.0, 0.0),
         }
     }
 
@@ -116,6 +127,9 @@ pub struct PairContext<'a> {
     pub skip_separated: bool,
     /// Whether a contact's crossings are kept while they must hold.
     pub reuse_crossings: bool,
+    /// Whether to compute each overlap's extent along its normal
+    /// ([`ContactGeometry::penetration`], read only by the ECS; the area law does not use it).
+    pub penetration: bool,
 }
 
 /// Margin of the skipping test as a fraction of the pair's summed radii.
@@ -153,12 +167,12 @@ pub enum PairOutcome {
 /// Full detection of a pair: bounding circles, then the crossings if the boundaries cross
 /// twice (kept in the pair with their clearance as its budget), else the clip.
 #[inline]
-fn detect(p: &mut Pair, va: &[DVec2], vb: &[DVec2], shift: DVec2, bi: &Body, d: DVec2) -> Option<Overlap> {
+fn detect(p: &mut Pair, va: &[DVec2], vb: &[DVec2], shift: DVec2, bi: &Body, d: DVec2, extent: bool) -> Option<Overlap> {
     if d.length_squared() > p.reach * p.reach {
         return None;
     }
     if let Discovery::TwoCrossings(t, clearance) = discover(va, vb, shift) {
-        if let Some(o) = overlap_from_crossings(va, vb, shift, &t, p.area_floor) {
+        if let Some(o) = overlap_from_crossings(va, vb, shift, &t, p.area_floor, extent) {
             p.crossings = Some(t);
             p.budget = clearance - WAKE_MARGIN * p.reach;
             return Some(o);
@@ -183,7 +197,14 @@ fn detect(p: &mut Pair, va: &[DVec2], vb: &[DVec2], shift: DVec2, bi: &Body, d: 
 /// too). Either way the numbers are those of a full detection (tests compare the two). The
 /// budget is reduced by [`WAKE_MARGIN`] × the radii, far above the round-off of the vertices.
 #[inline]
-pub fn evaluate(p: &mut Pair, c: &PairContext) -> PairOutcome {
+pub fn evaluate(p: &mut Pair, out: &mut PairForce, c: &PairContext) -> PairOutcome {
+    let outcome = evaluate_pair(p, c);
+    out.active = p.active;
+    outcome
+}
+
+#[inline]
+fn evaluate_pair(p: &mut Pair, c: &PairContext) -> PairOutcome {
     let (i, j) = (p.i as usize, p.j as usize);
     let (bi, bj) = (&c.bodies[i], &c.bodies[j]);
     let shift = DVec2::new(current_shift(p, c.bodies, c.period), 0.0);
@@ -200,7 +221,9 @@ pub fn evaluate(p: &mut Pair, c: &PairContext) -> PairOutcome {
     let (b0, b1) = c.ranges[j];
     let (va, vb) = (&c.vertices[a0 as usize..a1 as usize], &c.vertices[b0 as usize..b1 as usize]);
     let known = match p.crossings {
-        Some(t) if p.active && holds && c.reuse_crossings => overlap_from_crossings(va, vb, shift, &t, p.area_floor),
+        Some(t) if p.active && holds && c.reuse_crossings => {
+            overlap_from_crossings(va, vb, shift, &t, p.area_floor, c.penetration)
+        }
         _ => None,
     };
     let reused = known.is_some();
@@ -208,7 +231,7 @@ pub fn evaluate(p: &mut Pair, c: &PairContext) -> PairOutcome {
         Some(o) => Some(o),
         None => {
             (p.ref_d, p.ref_angles) = (d, (bi.angle, bj.angle));
-            detect(p, va, vb, shift, bi, d)
+            detect(p, va, vb, shift, bi, d, c.penetration)
         }
     };
     let Some(o) = overlap else {
@@ -240,8 +263,7 @@ pub fn evaluate(p: &mut Pair, c: &PairContext) -> PairOutcome {
     p.force = ContactForce { normal, tangential, vector: f, sliding };
     // Torques as `ForceAccumulator::add` forms them: l × F with l = point − centre.
     let (li, lj) = (g.point - bi.x, g.point - xj);
-    p.torque_j = lj.x * f.y - lj.y * f.x;
-    p.torque_i = li.x * (-f.y) - li.y * (-f.x);
+    p.torques = (li.x * (-f.y) - li.y * (-f.x), lj.x * f.y - lj.y * f.x);
     p.geometry = g;
     if g.contained {
         PairOutcome::Contained

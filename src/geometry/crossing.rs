@@ -211,9 +211,16 @@ fn crossing_point(a: &[DVec2], ka: usize, b: &[DVec2], kb: usize, shift: DVec2) 
 
 /// The overlap of `a` and `b + shift` for the topology `t` (`area_floor` in m², as for the
 /// clip). `None` when the crossings are no longer there or the result is degenerate: the
-/// caller clips instead.
+/// caller clips instead. `extent`: whether to compute [`Overlap::penetration`] (else 0).
 #[inline]
-pub fn overlap_from_crossings(a: &[DVec2], b: &[DVec2], shift: DVec2, t: &Crossings, area_floor: f64) -> Option<Overlap> {
+pub fn overlap_from_crossings(
+    a: &[DVec2],
+    b: &[DVec2],
+    shift: DVec2,
+    t: &Crossings,
+    area_floor: f64,
+    extent: bool,
+) -> Option<Overlap> {
     let (na, nb) = (a.len(), b.len());
     let x_in = crossing_point(a, t.a_in as usize, b, t.b_in as usize, shift)?;
     let x_out = crossing_point(a, t.a_out as usize, b, t.b_out as usize, shift)?;
@@ -261,6 +268,13 @@ pub fn overlap_from_crossings(a: &[DVec2], b: &[DVec2], shift: DVec2, t: &Crossi
         return None;
     }
     let normal = DVec2::new(-chord.y, chord.x) / chord_len;
+    let penetration = if extent { extent_along(a, b, shift, t, x_in, x_out, normal) } else { 0.0 };
+    Some(Overlap { area, centroid, chord, p1: x_out, p2: x_in, normal, penetration, kind: OverlapKind::Crossing })
+}
+
+/// Width of the overlap polygon along `normal`, m.
+fn extent_along(a: &[DVec2], b: &[DVec2], shift: DVec2, t: &Crossings, x_in: DVec2, x_out: DVec2, normal: DVec2) -> f64 {
+    let (na, nb) = (a.len(), b.len());
     // Extent along the normal: the crossings and the vertices between them.
     let (mut lo, mut hi) = (x_in.dot(normal).min(x_out.dot(normal)), x_in.dot(normal).max(x_out.dot(normal)));
     let mut extend = |v: DVec2| {
@@ -288,14 +302,5 @@ pub fn overlap_from_crossings(a: &[DVec2], b: &[DVec2], shift: DVec2, t: &Crossi
             k = next(k, nb);
         }
     }
-    Some(Overlap {
-        area,
-        centroid,
-        chord,
-        p1: x_out,
-        p2: x_in,
-        normal,
-        penetration: (hi - lo).max(0.0),
-        kind: OverlapKind::Crossing,
-    })
+    (hi - lo).max(0.0)
 }

@@ -89,6 +89,8 @@ pub struct RunOutcome {
     pub grains: usize,
     /// Worker threads.
     pub threads: usize,
+    /// Implementation of the step: `"engine"` or `"reference"` ([`crate::engine`]).
+    pub pipeline: &'static str,
     /// h₀, m.
     pub h0: f64,
     /// Time-step failures recorded.
@@ -279,6 +281,7 @@ pub fn run_shear(config: &ShearConfig, packing: &Packing, out: &Path, progress: 
         particle_steps_per_second: steps as f64 * grains as f64 / shear_time.max(1e-9),
         grains,
         threads: cell.sim.threads(),
+        pipeline: cell.sim.pipeline_name(),
         h0,
         diagnostics: format!("{:?}", cell.sim.diagnostics()),
         recording,
@@ -313,6 +316,7 @@ struct Summary<'a> {
     h0: f64,
     grains: usize,
     threads: usize,
+    pipeline: &'static str,
     wall_time: f64,
     particle_steps_per_second: f64,
     diagnostics: &'a str,
@@ -342,6 +346,7 @@ fn write_summary(config: &ShearConfig, o: &RunOutcome, out: &Path) -> Result<(),
         h0: o.h0,
         grains: o.grains,
         threads: o.threads,
+        pipeline: o.pipeline,
         wall_time: o.wall_time,
         particle_steps_per_second: o.particle_steps_per_second,
         diagnostics: &o.diagnostics,
