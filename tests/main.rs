@@ -11,9 +11,11 @@ mod friction;
 mod geometry;
 mod invariance;
 mod micro;
+mod paper_measures;
 mod periodic;
 #[cfg(feature = "rerun")]
 mod record;
+mod referee;
 mod sample;
 mod schedule;
 mod shear;

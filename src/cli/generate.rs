@@ -182,5 +182,14 @@ pub fn run(a: &GenerateArgs) -> ExitCode {
         g.compressed.settling_from,
         g.compressed.wall_time + g.loose_time
     );
+    let k = &g.compressed;
+    match k.relaxed_from {
+        Some(step) => println!(
+            "frictional relaxation (μ = {}) from step {step}: the frictionless packing held the pressures but not \
+             the kinetic criterion; end E_kin/(N p d²) {:.2e}, elastic {:.2e}",
+            a.friction, k.kinetic, k.elastic
+        ),
+        None => println!("end E_kin/(N p d²) {:.2e}, elastic {:.2e} (frictionless to the end)", k.kinetic, k.elastic),
+    }
     ExitCode::SUCCESS
 }

@@ -65,6 +65,16 @@ pub struct ShearArgs {
     /// Sampling interval in steps, 0 = about 500 samples [default 0].
     #[arg(long)]
     pub every: Option<u64>,
+    /// Strain increment of the rotation profile and band width [default 1, the paper's].
+    #[arg(long)]
+    pub profile_increment: Option<f64>,
+    /// Friction μ while the packing settles under the normal load before shear
+    /// [default: the working --friction; 0 reproduces the older frictionless settle].
+    #[arg(long)]
+    pub settle_friction: Option<f64>,
+    /// Settle with a fixed period instead of servoing it to σ_xx = p (the older preparation).
+    #[arg(long)]
+    pub no_settle_lateral: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -104,7 +114,13 @@ pub fn resolve(args: &ShearArgs) -> Result<ShearConfig, String> {
         ($($f:ident),*) => { $( if let Some(v) = args.$f.clone() { cfg.$f = v; } )* };
     }
     take!(particles, width, height, aspect, orientation, seed, velocity, strain, pressure, friction, threads, every);
-    take!(rrd_every, rrd_colour, rrd_forces);
+    take!(rrd_every, rrd_colour, rrd_forces, profile_increment);
+    if args.no_settle_lateral {
+        cfg.settle_lateral = false;
+    }
+    if args.settle_friction.is_some() {
+        cfg.settle_friction = args.settle_friction;
+    }
     if args.rrd.is_some() {
         cfg.rrd = args.rrd.clone();
     }

@@ -11,10 +11,13 @@
 //! γ = 10 → 35) each grain's rotation over the increment Δθ (rad) is divided by Δγ and
 //! credited to the layer the grain was in at the *start* of the increment. The profile is
 //! the mean over all (grain, increment) entries of a layer, so every increment weighs by
-//! the grains it holds. Both the signed mean and the mean of `|Δθ|/Δγ` are kept; the
-//! width is measured on the latter by default ([`RotationProfile::band_width`]), because
-//! the magnitude does not depend on the shear direction and does not cancel between grains
-//! that rotate back and forth. Units: rad per unit strain.
+//! the grains it holds. Both the signed mean and the mean of `|Δθ|/Δγ` are kept, and the
+//! width is measured on both ([`RotationProfile::band_width`] on `|Δθ|`,
+//! [`RotationProfile::band_width_signed`] on the signed mean turned to the sense of the net
+//! rotation). The signed one is the paper's "accumulated rotation"; `|Δθ|` does not cancel
+//! between grains that turn back and forth, so it depends on the increment length (a
+//! librating grain adds a floor of order `1/Δγ`) and must be compared with the paper only
+//! at its unit increments. Units: rad per unit strain.
 //!
 //! ## Shear-band width (exact definition)
 //! Given layer centres `y_k` (increasing) and values `p_k`:
@@ -217,6 +220,27 @@ impl RotationProfile {
     /// Shear-band width (fraction of `h`) of [`RotationProfile::mean_abs`] at 80 % of its peak.
     pub fn band_width(&self) -> Option<BandWidth> {
         band_width(&self.y_rel(), &self.mean_abs(), 0.8, (0.0, 1.0))
+    }
+
+    /// The signed profile [`RotationProfile::mean`] turned to the sense of the net rotation:
+    /// multiplied by the sign of `Σ_k count_k · mean_k` (the mean rotation of all entries), so
+    /// its band is a peak whichever way the cell is sheared. rad per unit strain.
+    pub fn mean_oriented(&self) -> Vec<f64> {
+        let net: f64 = self.sum.iter().sum();
+        let s = if net < 0.0 { -1.0 } else { 1.0 };
+        self.mean().iter().map(|m| s * m).collect()
+    }
+
+    /// Shear-band width (fraction of `h`) of the signed profile ([`RotationProfile::mean_oriented`])
+    /// at 80 % of its peak: grains that turn back and forth cancel here, while they add a
+    /// floor of order `1/Δγ` to the `|Δθ|` profile.
+    pub fn band_width_signed(&self) -> Option<BandWidth> {
+        band_width(&self.y_rel(), &self.mean_oriented(), 0.8, (0.0, 1.0))
+    }
+
+    /// Entries (grain × increment) summed over all layers.
+    pub fn entries(&self) -> u64 {
+        self.count.iter().sum()
     }
 
     /// Forget all increments.

@@ -4,10 +4,12 @@
 //! * [`stress`]: the Rothenburg–Selvadurai stress tensor `σ_ij = (1/V) Σ_c l_i f_j`, N/m
 //!   (compression positive); [`contacts`]: contact counts and coordination;
 //! * micro-mechanics: [`tensor2`] (2×2 tensors, principal directions in degrees),
+//! [`anisotropy`] (deviators, quotients, the orientation tensor and their sign convention),
 //! [`fabric`], [`inertia`], [`polar`] and [`histogram`] (distributions with bin edges),
 //! [`localisation`] (layer profiles, shear-band width), [`rotation_stats`], and the ECS side in
 //! [`systems`] ([`MicroMeasurePlugin`]).
 
+pub mod anisotropy;
 pub mod contacts;
 pub mod fabric;
 pub mod histogram;
@@ -19,6 +21,7 @@ pub mod stress;
 pub mod systems;
 pub mod tensor2;
 
+pub use anisotropy::{Anisotropy, orientation_tensor};
 pub use contacts::{Coordination, coordination};
 pub use fabric::{GrainContacts, GrainFabric, MeanFabric, grain_fabric, grain_fabric_raw, mean_fabric};
 pub use histogram::{Histogram, HistogramAverage, average_density};

@@ -54,8 +54,20 @@
 //! ≈ 1e-3 p d²`; mean grain speed ≈ 1 cm/s, dynamic stress `ρ v²/p ≈ 1e-6`). 144 grains
 //! settle below 1e-8, but 1500 grains kept a floor of 2–3e-7 for 2e5 steps after their box
 //! and wall pressures had stopped changing (residual flutter), so 1e-8 would never stop.
-//! Both must hold at `consecutive` (5) checks in a row. After `max_steps` without that,
-//! [`CompressError::NotConverged`] reports the last state.
+//! Both must hold at `consecutive` (5) checks in a row.
+//!
+//! **Frictional relaxation.** A frictionless packing can hold every wall pressure within
+//! 0.1 % of `p` while its kinetic energy stays at 2e-5 – 1.5e-4 `p d²` per grain for good
+//! (300 grains, 20 × 15 d, seed 2: more than 2.7e5 steps; that is 2–15 % of the elastic
+//! energy, the self-sustained agitation described above), so (b) is never met. When the
+//! pressures have been within tolerance for `relax_after` (40) consecutive checks without
+//! (b), the packing is mechanically settled, the agitation is the μ = 0 law's and not the
+//! packing's: friction is switched to the experiment's μ (which stops the sliding that
+//! feeds the agitation; the walls keep the pressure at `p`) and the compression goes on
+//! until (a) and (b) hold. The record says so ([`Compressed::relaxed_from`]); the
+//! structure compressed is still the frictionless one (the pressures were already at `p`).
+//! After `max_steps` without the criterion, [`CompressError::NotConverged`] reports the
+//! last state.
 
 use glam::DVec2;
 
@@ -86,6 +98,12 @@ pub struct Compressed {
     pub initial_angles: Vec<f64>,
     /// Number of free grains (ids `0..grains`).
     pub grains: usize,
+    /// Step at which the frictional relaxation began (`None`: the frictionless packing met
+    /// the criterion by itself).
+    pub relaxed_from: Option<u64>,
+    /// Elastic energy of the normal springs per grain over `p d²` at the end
+    /// (`Σ_c ½ k_n δ_c² / (N p d²)`).
+    pub elastic: f64,
 }
 
 /// Build the compression simulation of `sample` (walls, μ = 0, damping), not yet run.
@@ -144,6 +162,8 @@ pub fn compress(sample: &LooseSample, p: &CompressParams) -> Result<Compressed, 
     let d = sample.mean_diameter;
     let ke_unit = n as f64 * p.pressure * d * d;
     let mut passed = 0;
+    let mut pressure_held = 0u32;
+    let mut relaxed_from = None;
     let mut settling_from = None;
     let mut last_report = start;
     loop {
@@ -172,10 +192,22 @@ pub fn compress(sample: &LooseSample, p: &CompressParams) -> Result<Compressed, 
                 );
             }
         }
-        let ok = settling_from.is_some()
-            && state.worst_relative_error(p.pressure) <= s.pressure_tolerance
-            && kinetic <= s.kinetic_tolerance;
+        let pressure_ok = settling_from.is_some() && state.worst_relative_error(p.pressure) <= s.pressure_tolerance;
+        let ok = pressure_ok && kinetic <= s.kinetic_tolerance;
         passed = if ok { passed + 1 } else { 0 };
+        pressure_held = if pressure_ok && !ok { pressure_held + 1 } else { 0 };
+        if relaxed_from.is_none() && s.relax_after > 0 && pressure_held >= s.relax_after {
+            relaxed_from = Some(step);
+            let mut materials = sim.world.resource_mut::<Materials>();
+            materials.0.iter_mut().for_each(|m| m.friction = p.material.friction);
+            if p.progress {
+                eprintln!(
+                    "compress: step {step}: pressures within {} of p for {} checks, E_kin/(N p d²) {kinetic:.2e}; \
+                     relaxing with friction μ = {}",
+                    s.pressure_tolerance, s.relax_after, p.material.friction
+                );
+            }
+        }
         if p.progress && (last_report.elapsed().as_secs_f64() >= 10.0 || passed == s.consecutive) {
             last_report = std::time::Instant::now();
             report(&mut sim, &state, p.pressure, kinetic, start.elapsed().as_secs_f64());
@@ -183,7 +215,10 @@ pub fn compress(sample: &LooseSample, p: &CompressParams) -> Result<Compressed, 
         if passed >= s.consecutive {
             let mut materials = sim.world.resource_mut::<Materials>();
             materials.0.iter_mut().for_each(|m| m.friction = p.material.friction);
+            let elastic = elastic_energy(&mut sim, p.material.normal_stiffness) / ke_unit;
             return Ok(Compressed {
+                relaxed_from,
+                elastic,
                 sim,
                 state,
                 steps: step,
@@ -202,6 +237,13 @@ pub fn compress(sample: &LooseSample, p: &CompressParams) -> Result<Compressed, 
             });
         }
     }
+}
+
+/// Elastic energy of the normal springs, `Σ_c ½ k_n δ_c²` (J per unit depth), `δ` the
+/// contacts' depths `a/|S|`.
+pub fn elastic_energy(sim: &mut Simulation, normal_stiffness: f64) -> f64 {
+    let mut q = sim.world.query::<&ContactGeometry>();
+    q.iter(&sim.world).map(|g| 0.5 * normal_stiffness * g.depth * g.depth).sum()
 }
 
 fn report(sim: &mut Simulation, st: &BoxState, p: f64, kinetic: f64, secs: f64) {

@@ -15,6 +15,12 @@ pub struct StopCriterion {
     pub check_every: u64,
     /// Consecutive passing checks required. Default 5.
     pub consecutive: u32,
+    /// Frictional relaxation: after this many consecutive checks with every wall pressure
+    /// within `pressure_tolerance` but the kinetic energy still above `kinetic_tolerance`
+    /// (the frictionless packing's self-sustained agitation), friction is switched to the
+    /// experiment's μ and the compression goes on until the criterion holds. 0 = never.
+    /// Default 40 (2e4 steps at the default `check_every`).
+    pub relax_after: u32,
     /// Give up after this many steps. Default 3 000 000.
     pub max_steps: u64,
 }
@@ -26,6 +32,7 @@ impl Default for StopCriterion {
             kinetic_tolerance: 1e-6,
             check_every: 500,
             consecutive: 5,
+            relax_after: 40,
             max_steps: 3_000_000,
         }
     }

@@ -83,6 +83,7 @@ pub fn generate(lp: &LooseParams, cp: &CompressParams) -> Result<Generated, Gene
         kinetic: compressed.kinetic,
         steps: compressed.steps,
         dt: compressed.sim.clock().dt,
+        relaxed_from: compressed.relaxed_from,
     };
     let origin = DVec2::new(state.faces[0], state.faces[2]);
     let domain = Domain { width: state.width, height: state.height, periodic_x: false, periodic_y: false };

@@ -45,6 +45,10 @@ pub struct Preparation {
     pub steps: u64,
     /// Time step, s.
     pub dt: f64,
+    /// Step from which the compression went on with friction μ (frictional relaxation of
+    /// [`super::compress`]); absent when the frictionless packing met the stop criterion.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relaxed_from: Option<u64>,
 }
 
 impl Preparation {

@@ -67,6 +67,17 @@ pub struct ShearConfig {
     /// Settling before shear: the top wall relaxes under F_n (no shear, μ = 0) until its
     /// speed falls below `settle_velocity` × v … or for at most this many steps.
     pub settle_steps: u64,
+    /// Interparticle friction μ during settling (the shear phase always uses `friction`).
+    /// The packing from `generate` is compressed isotropically with μ = 0 and frozen with
+    /// the working μ; settling with μ keeps that isotropic state (σ_xx/σ_yy ≈ 1), settling with
+    /// 0 lets it relax under the vertical load alone (σ_xx/σ_yy 0.4–0.7 before this option).
+    pub settle_friction: Option<f64>,
+    /// While settling, servo the period L of the cell so that σ_xx = p (see
+    /// `crate::shear::lateral`): shear then starts from the isotropic state of the packing.
+    pub settle_lateral: bool,
+    /// With `settle_lateral`, settling also waits until σ_xx/p and σ_yy/p are within this
+    /// tolerance of 1 (dimensionless).
+    pub settle_stress_tolerance: f64,
     /// Settling ends when the top wall's vertical speed is below this fraction of `velocity`.
     pub settle_velocity: f64,
     /// Background damping during settling only, s⁻¹ (the compression's rate: it damps the
@@ -78,6 +89,10 @@ pub struct ShearConfig {
     pub top_moves_positive_x: bool,
     /// Horizontal layers of the rotation profile (`profile.csv`).
     pub layers: usize,
+    /// Strain increment Δγ over which the profile's rotations are accumulated (paper: 1,
+    /// the default). Only increments completed inside `[steady_from, strain]` count, so a
+    /// steady window shorter than one increment gives no profile and no band width.
+    pub profile_increment: f64,
     /// Start from this packing file instead of generating a sample.
     pub packing: Option<PathBuf>,
     // Recordings (see `crate::record`).
@@ -123,10 +138,14 @@ impl Default for ShearConfig {
             background_damping: 12.0,
             wall_layer: 1.0,
             settle_steps: 200_000,
+            settle_friction: None,
+            settle_lateral: true,
+            settle_stress_tolerance: 0.01,
             settle_velocity: 1e-3,
             settle_damping: 2000.0,
             top_moves_positive_x: false,
             layers: 20,
+            profile_increment: 1.0,
             packing: None,
             rrd: None,
             rrd_every: 0,
@@ -222,14 +241,24 @@ impl ShearConfig {
             self.settle_velocity,
             "positive",
         )?;
+        check(pos(self.profile_increment), "profile_increment", self.profile_increment, "positive (strain)")?;
+        check(self.layers >= 1, "layers", self.layers, "at least 1")?;
+        check(
+            pos(self.settle_stress_tolerance),
+            "settle_stress_tolerance",
+            self.settle_stress_tolerance,
+            "positive (dimensionless)",
+        )?;
+        if let Some(m) = self.settle_friction {
+            check(m.is_finite() && m >= 0.0, "settle_friction", m, "≥ 0")?;
+        }
         crate::record::validate(self)?;
         Ok(())
     }
 
-    /// Strain increment of the rotation profile: the paper's unit increment when the
-    /// steady window holds at least five, otherwise a fifth of the window.
-    pub fn profile_increment(&self) -> f64 {
-        (0.2 * (self.strain - self.steady_from)).min(1.0)
+    /// Friction during settling: `settle_friction`, or the working `friction` when absent.
+    pub fn settling_friction(&self) -> f64 {
+        self.settle_friction.unwrap_or(self.friction)
     }
 
     /// The contact material of the shear phase.

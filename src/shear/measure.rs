@@ -11,13 +11,25 @@
 //!   wall (balances the imposed F_n on average); friction = `F_s/F_n` with the imposed F_n;
 //! * void ratio `e = V_T/V_S − 1` with `V_T = L h` and `V_S` = area of the free grains +
 //!   half the area of the wall grains (the centroid lines cut the wall layers in about half);
-//! * coordination = mean number of contacts of the free grains that have at least two
-//!   (grains with 0 or 1 contact are rattlers, excluded; their share is reported), counting
-//!   contacts with wall grains;
+//! * coordination: the paper's `C_m = tr F` over **all** free grains (rattlers included,
+//!   contacts with wall grains counted for the free grain) is taken from the fabric
+//!   ([`crate::measure::MicroTensors`]) when the series row is made; this sample keeps
+//!   `coordination_no_rattlers`, the mean number of contacts of the free grains that have at
+//!   least two (grains with 0 or 1 contact excluded; their share is reported);
 //! * kinetic energy of the free grains, J (2D: per unit depth of the areal density);
 //! * damping share = `Σ(−m ν_b v_x)/F_s` over free grains: the part of the shear force that
 //!   background damping takes;
-//! * stress of the free grains (see [`MacroSample::stress`]).
+//! * stress of the free grains (see [`MacroSample::stress`]) over the volume between the
+//!   wall layers' **inner contact surfaces** ([`contact_surfaces`]): `V = L h_σ`, with
+//!   `h_σ` the distance between the heights at which the two walls' normal loads act on the
+//!   free grains. For a packing in static equilibrium this makes `σ_yy = F_n/L` exactly
+//!   (the per-grain form of the stress reduces to the wall terms; module docs of
+//!   [`crate::measure::stress`]); the distance between the centroid lines, `h`, includes about
+//!   one grain diameter of the wall layers and gave `σ_yy ≈ 0.95 p` in a 30 d cell.
+//! * [`follow_walls`] moves the layers of the rotation profile with the walls: their bounds
+//!   are the current centroid lines of the wall layers, read at the start of every strain
+//!   increment, so heights are relative to the current `h` and no grain leaves the profile
+//!   as the sample dilates.
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -88,15 +100,17 @@ pub struct MacroSample {
     pub void_ratio: f64,
     /// Cell height h, m.
     pub height: f64,
-    /// Coordination number (rattlers excluded).
-    pub coordination: f64,
+    /// Contacts per free grain with at least two contacts (rattlers excluded).
+    pub coordination_no_rattlers: f64,
     /// Share of free grains that are rattlers.
     pub rattlers: f64,
     /// Kinetic energy of the free grains, J.
     pub kinetic_energy: f64,
     /// Share of the shear force taken by background damping.
     pub damping_share: f64,
-    /// Rothenburg–Selvadurai stress over `V = L h`, N/m, compression positive
+    /// Distance between the wall layers' inner contact surfaces `h_σ`, m ([`contact_surfaces`]).
+    pub stress_height: f64,
+    /// Rothenburg–Selvadurai stress over `V = L h_σ`, N/m, compression positive
     /// ([`crate::measure::stress`]: branch vectors between free grains, the free grain's
     /// term for contacts with wall grains). Stored as `[σ_xx, σ_xy, σ_yx, σ_yy]`.
     pub stress: [f64; 4],
@@ -115,6 +129,52 @@ pub fn layer_heights(geometry: &ShearGeometry, members: &[(Entity, DVec2)]) -> (
         }
     }
     (b / nb.max(1) as f64, t / nt.max(1) as f64)
+}
+
+/// Heights (bottom, top) of the wall layers' inner contact surfaces, m: for each wall the
+/// mean height of its contact points with free grains, weighted by the normal (y) force the
+/// wall exerts on the free grain there (`Σ w_c y_c / Σ w_c`). That is the height at which
+/// the wall's load enters the free grains, and with it the per-grain stress sum gives
+/// `σ_yy V = W_top ȳ_top − W_bottom ȳ_bottom` exactly in statics (`W` each wall's load).
+/// `None` when a wall carries no compressive load (then the caller falls back to the
+/// centroid lines).
+pub fn contact_surfaces<'a>(
+    geometry: &ShearGeometry,
+    table: &GrainTable,
+    contacts: impl Iterator<Item = (&'a ContactPair, &'a ContactGeometry, &'a ContactForce)>,
+) -> Option<(f64, f64)> {
+    // (Σ w y, Σ w) for bottom and top.
+    let (mut b, mut t) = ((0.0, 0.0), (0.0, 0.0));
+    for (p, geom, f) in contacts {
+        let (wi, wj) = (table.wall.get(p.slot_i as usize)?, table.wall.get(p.slot_j as usize)?);
+        // The wall side and the force it exerts on the free grain (f.vector acts on j).
+        let (wall, on_free) = match (wi, wj) {
+            (Some(w), None) => (*w, f.vector),
+            (None, Some(w)) => (*w, -f.vector),
+            _ => continue,
+        };
+        if wall == geometry.bottom {
+            b.0 += on_free.y * geom.point.y;
+            b.1 += on_free.y;
+        } else if wall == geometry.top {
+            t.0 -= on_free.y * geom.point.y;
+            t.1 -= on_free.y;
+        }
+    }
+    (b.1 > 0.0 && t.1 > 0.0).then(|| (b.0 / b.1, t.0 / t.1))
+}
+
+/// Keep the rotation profile's layer bounds at the wall layers' current centroid lines
+/// ([`layer_heights`]); runs before [`measure_rotation_profile`], which reads them when an
+/// increment opens.
+pub fn follow_walls(
+    geometry: Res<ShearGeometry>,
+    members: Query<(&WallMember, &Position)>,
+    profile: Option<ResMut<crate::measure::LayerRotation>>,
+) {
+    let Some(mut profile) = profile else { return };
+    let positions: Vec<(Entity, DVec2)> = members.iter().map(|(m, x)| (m.0, x.0)).collect();
+    profile.bounds = Some(layer_heights(&geometry, &positions));
 }
 
 /// The measurement system.
@@ -159,11 +219,13 @@ pub fn measure_macro(
             }
         }
     }
+    let (face_bottom, face_top) = contact_surfaces(g, &table, forces.iter()).unwrap_or((yb, yt));
+    let stress_height = face_top - face_bottom;
     let stress = stress_of_contacts(
         forces.iter(),
         |_, slot| table.position[slot as usize],
         |_, slot| table.wall[slot as usize].is_none(),
-        g.width * height,
+        g.width * stress_height,
     )
     .total()
     .to_array();
@@ -179,7 +241,8 @@ pub fn measure_macro(
         friction: shear_force / g.normal_force,
         void_ratio: g.width * height / solid - 1.0,
         height,
-        coordination: if n > 0 { sum as f64 / n as f64 } else { 0.0 },
+        coordination_no_rattlers: if n > 0 { sum as f64 / n as f64 } else { 0.0 },
+        stress_height,
         rattlers: if n_free > 0 { 1.0 - n as f64 / n_free as f64 } else { 0.0 },
         kinetic_energy: ke,
         damping_share: if shear_force != 0.0 { damp_x / shear_force } else { 0.0 },
@@ -196,7 +259,8 @@ pub fn update_shear_strain(geometry: Res<ShearGeometry>, walls: Query<&Wall>, mu
 }
 
 /// Adds [`measure_macro`] to `StepSet::Measure`, gated by [`measure_due`] (the
-/// [`MeasureEvery`] interval), and keeps [`ShearStrain`] current for the micro systems.
+/// [`MeasureEvery`] interval), keeps [`ShearStrain`] current for the micro systems and the
+/// profile's layers on the walls ([`follow_walls`]).
 #[derive(Debug, Default, Clone, Copy)]
 pub struct ShearMeasurePlugin;
 
@@ -215,6 +279,8 @@ impl Plugin for ShearMeasurePlugin {
                 .in_set(StepSet::Measure),
         );
         b.schedule.add_systems(measure_macro.run_if(measure_due).in_set(StepSet::Measure));
+        b.schedule
+            .add_systems(follow_walls.run_if(measure_due).before(measure_rotation_profile).in_set(StepSet::Measure));
     }
 }
 

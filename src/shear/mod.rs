@@ -9,10 +9,12 @@
 //!   kinetic energy, background-damping share) as a system in `StepSet::Measure`;
 //! * [`series`]: the sampled series, its CSV file and the steady-state statistics;
 //! * [`distributions`]: polar histograms, rotation PDF, rotation profile and band width;
+//! * [`lateral`]: the lateral stress servo of the settling phase (σ_xx = p at the start);
 //! * [`run`]: the driver (settling, shearing, progress, Ctrl-C, output files).
 
 pub mod config;
 pub mod distributions;
+pub mod lateral;
 pub mod measure;
 pub mod run;
 pub mod sample;

@@ -1,8 +1,12 @@
 //! The shear run: settle, shear to the end strain, sample, report progress, stop cleanly.
 //!
-//! 1. **Settle**: friction 0, no shear, background damping `settle_damping`; the top wall
-//!    relaxes under F_n until its vertical speed is below `settle_velocity · v` (checked
-//!    every 100 steps), or `settle_steps`. Then friction μ and damping ν_b are restored.
+//! 1. **Settle**: friction `settle_friction` (default: the working μ), no shear, background
+//!    damping `settle_damping`; the top wall relaxes under F_n and, with `settle_lateral`
+//!    (default), the period follows σ_xx = p ([`super::lateral`]), until the top wall's
+//!    vertical speed is below `settle_velocity · v` and σ_xx and σ_yy are within
+//!    `settle_stress_tolerance` of p (checked every 100 steps), or `settle_steps`. Then friction
+//!    μ and damping ν_b are restored, and one step at rest measures the **start state**
+//!    (σ_xx/σ_yy, C_m, z without rattlers, e, h) written under `start` in `summary.json`.
 //! 2. **Shear**: friction μ; top wall at −v/2, bottom at +v/2 (mirrored with `sense = +1`); h₀ and the strain origin
 //!    are taken here. The run ends at the end strain, or at Ctrl-C (SIGINT), or at a
 //!    time-step failure (a grain inside another, a non-finite state): in every case the
@@ -22,6 +26,7 @@ use std::time::Instant;
 
 use super::config::ShearConfig;
 use super::distributions::{write_polar, write_profile, write_rotation_pdf};
+use super::lateral::{servo_factor, stretch_period};
 use super::measure::{MacroSample, ShearGeometry, layer_heights};
 use super::series::{MeanError, Row, SeriesWriter, row, steady_state};
 use super::setup::{ShearCell, build_shear_cell};
@@ -71,8 +76,15 @@ pub struct RunOutcome {
     pub ending: Ending,
     /// Rows of the series (columns as in [`super::series::COLUMNS`]).
     pub samples: Vec<Row>,
-    /// Shear-band width, fraction of h, with its lower and upper edges (y/h).
+    /// Shear-band width, fraction of h, with its lower and upper edges (y/h), of the
+    /// `|Δθ|/Δγ` profile.
     pub band: Option<(f64, f64, f64)>,
+    /// The same for the signed profile (turned to the sense of the net rotation).
+    pub band_signed: Option<(f64, f64, f64)>,
+    /// Profile entries (grain × increment) and completed increments.
+    pub profile_entries: (u64, u64),
+    /// The state when shearing began.
+    pub start: StartState,
     /// Steady-state statistics per column.
     pub steady_state: BTreeMap<String, MeanError>,
     /// Steps of the shear phase.
@@ -87,6 +99,8 @@ pub struct RunOutcome {
     pub particle_steps_per_second: f64,
     /// Grains in the cell.
     pub grains: usize,
+    /// Free grains (not in a wall layer).
+    pub free_grains: usize,
     /// Worker threads.
     pub threads: usize,
     /// h₀, m.
@@ -134,6 +148,53 @@ fn current_layers(cell: &mut ShearCell) -> (f64, f64) {
     layer_heights(&g, &m)
 }
 
+/// The state of the cell when shearing begins (after settling, walls at rest).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct StartState {
+    /// σ_xx/σ_yy of the Rothenburg–Selvadurai stress (1 for an isotropic state).
+    pub stress_ratio: f64,
+    /// The paper's C_m = tr F over all free grains.
+    pub coordination: f64,
+    /// Contacts per free grain with at least two contacts.
+    pub coordination_no_rattlers: f64,
+    /// σ_yy, N/m (the imposed p in statics).
+    pub stress_yy: f64,
+    /// σ_xy (symmetric part), N/m.
+    pub stress_xy: f64,
+    /// Void ratio e.
+    pub void_ratio: f64,
+    /// Height h between the wall layers' centroid lines, m.
+    pub height: f64,
+    /// Normal force of the grains on the top wall, N.
+    pub normal_force: f64,
+    /// Distance between the wall layers' inner contact surfaces (σ's V = L h_σ), m.
+    pub stress_height: f64,
+    /// Kinetic energy of the free grains, J.
+    pub kinetic_energy: f64,
+}
+
+/// Measure the start state: one step with every measurement due (the walls at rest).
+fn measure_start(cell: &mut ShearCell) -> StartState {
+    cell.sim.world.insert_resource(MeasureEvery(1));
+    cell.sim.step();
+    let w = &cell.sim.world;
+    let m = *w.resource::<MacroSample>();
+    let micro = w.resource::<MicroTensors>();
+    let s = m.stress;
+    StartState {
+        stress_ratio: s[0] / s[3],
+        coordination: micro.fabric.coordination,
+        coordination_no_rattlers: m.coordination_no_rattlers,
+        stress_yy: s[3],
+        stress_xy: 0.5 * (s[1] + s[2]),
+        void_ratio: m.void_ratio,
+        height: m.height,
+        normal_force: m.normal_force,
+        stress_height: m.stress_height,
+        kinetic_energy: m.kinetic_energy,
+    }
+}
+
 fn set_friction(cell: &mut ShearCell, mu: f64) {
     for m in &mut cell.sim.world.resource_mut::<Materials>().0 {
         m.friction = mu;
@@ -172,27 +233,50 @@ pub fn run_shear(config: &ShearConfig, packing: &Packing, out: &Path, progress: 
     let dt = cell.sim.clock().dt;
 
     // 1. Settle under F_n without friction and without shear, strongly damped.
-    set_friction(&mut cell, 0.0);
+    set_friction(&mut cell, config.settling_friction());
     cell.sim.world.resource_mut::<SimParams>().background_damping = config.settle_damping;
     let mut settle = 0u64;
     let mut bar = Progress { enabled: progress, start: Instant::now(), last: Instant::now() };
+    cell.sim.world.insert_resource(MeasureEvery(100));
     while settle < config.settle_steps && !interrupted() {
         cell.sim.run(100);
         settle += 100;
         let vy = cell.sim.world.get::<Wall>(cell.top).map_or(0.0, |w| w.velocity.y);
-        bar.tick("settling", settle, config.settle_steps, grains, &format!("top wall v_y {vy:.2e} m/s"));
-        if vy.abs() < config.settle_velocity * config.velocity && settle >= 1000 {
+        let stress = cell.sim.world.resource::<MacroSample>().stress;
+        let (rxx, ryy) = (stress[0] / config.pressure, stress[3] / config.pressure);
+        if config.settle_lateral {
+            let f = servo_factor(stress[0], config.pressure, config.normal_stiffness);
+            stretch_period(&mut cell.sim.world, f, config.pressure);
+        }
+        bar.tick(
+            "settling",
+            settle,
+            config.settle_steps,
+            grains,
+            &format!("top wall v_y {vy:.2e} m/s, σ_xx/p {rxx:.4}, σ_yy/p {ryy:.4}"),
+        );
+        let lateral_ok = !config.settle_lateral
+            || ((rxx - 1.0).abs() <= config.settle_stress_tolerance
+                && (ryy - 1.0).abs() <= config.settle_stress_tolerance);
+        if vy.abs() < config.settle_velocity * config.velocity && lateral_ok && settle >= 1000 {
             break;
         }
     }
     set_friction(&mut cell, config.friction);
     cell.sim.world.resource_mut::<SimParams>().background_damping = config.background_damping;
+    let start = measure_start(&mut cell);
+    settle += 1;
+    {
+        // Nothing measured while settling belongs to the shear phase's profile.
+        let mut lr = cell.sim.world.resource_mut::<LayerRotation>();
+        lr.snapshot = None;
+        lr.profile.clear();
+    }
 
     // 2. Shear.
     let (y_bottom, y_top) = current_layers(&mut cell);
     let h0 = y_top - y_bottom;
     RotationReference::capture(&mut cell.sim.world);
-    cell.sim.world.resource_mut::<LayerRotation>().bounds = Some((y_bottom, y_top));
     let sense = cell.sim.world.resource::<ShearGeometry>().sense;
     let shear_origin = {
         let w = &cell.sim.world;
@@ -264,9 +348,16 @@ pub fn run_shear(config: &ShearConfig, packing: &Packing, out: &Path, progress: 
     let last_polar = w.resource::<PolarDistributions>().clone();
     io(out, write_polar(out, initial_polar.as_ref().unwrap_or(&last_polar), &last_polar))?;
     io(out, write_rotation_pdf(out, w.resource::<RotationDistribution>()))?;
-    let band = io(out, write_profile(out, w.resource::<LayerRotation>()))?.map(|b| (b.width, b.lower, b.upper));
+    let lr = w.resource::<LayerRotation>();
+    let band = io(out, write_profile(out, lr))?.map(|b| (b.width, b.lower, b.upper));
+    let band_signed = if lr.profile.increments > 0 { lr.profile.band_width_signed() } else { None }
+        .map(|b| (b.width, b.lower, b.upper));
+    let profile_entries = (lr.profile.entries(), lr.profile.increments);
     let outcome = RunOutcome {
         band,
+        band_signed,
+        profile_entries,
+        start,
         ending,
         steady_state: steady_state(&samples, config.steady_from),
         samples,
@@ -276,6 +367,7 @@ pub fn run_shear(config: &ShearConfig, packing: &Packing, out: &Path, progress: 
         wall_time: wall_start.elapsed().as_secs_f64(),
         particle_steps_per_second: steps as f64 * grains as f64 / shear_time.max(1e-9),
         grains,
+        free_grains: w.resource::<MicroTensors>().grains,
         threads: cell.sim.threads(),
         h0,
         diagnostics: format!("{:?}", cell.sim.diagnostics()),
@@ -302,6 +394,8 @@ struct Summary<'a> {
     version: &'static str,
     ending: &'a Ending,
     shear_band: Option<Band>,
+    shear_band_signed: Option<Band>,
+    start: &'a StartState,
     steady_state_window: String,
     steady_state: &'a BTreeMap<String, MeanError>,
     samples: usize,
@@ -325,9 +419,17 @@ fn write_summary(config: &ShearConfig, o: &RunOutcome, out: &Path) -> Result<(),
             width,
             lower,
             upper,
-            note: "profile.csv: mean |Δθ|/Δγ per layer over the completed strain increments of the steady window; \
-                   edges by linear interpolation between layer centres at 80 % of the peak",
+            note: "profile.csv rotation_per_strain: mean |Δθ|/Δγ per layer over the completed strain increments \
+                   (profile_increment) of the steady window, layers between the wall layers' centroid lines at the \
+                   start of each increment; edges by linear interpolation between layer centres at 80 % of the peak",
         }),
+        shear_band_signed: o.band_signed.map(|(width, lower, upper)| Band {
+            width,
+            lower,
+            upper,
+            note: "the same on signed_rotation_per_strain, turned to the sense of the net rotation",
+        }),
+        start: &o.start,
         steady_state_window: format!(
             "samples with strain in [{}, {}]; error = block-averaged standard error of the mean",
             config.steady_from, config.strain

@@ -14,16 +14,17 @@ use std::collections::BTreeMap;
 use std::io::Write;
 
 use super::measure::MacroSample;
-use crate::measure::{MicroTensors, Tensor2};
+use crate::measure::{Anisotropy, MicroTensors, Tensor2, orientation_tensor};
 
 /// Number of blocks of the block-averaged standard error.
 pub const BLOCKS: usize = 10;
 
 /// Number of columns.
-pub const N_COLUMNS: usize = 31;
+pub const N_COLUMNS: usize = 45;
 
 /// Column names of `series.csv`, in order, with their units. The first 23 are the
-/// interface's; the rest are extras.
+/// interface's; the rest are extras. The anisotropy columns and their sign convention are
+/// defined in [`crate::measure::anisotropy`].
 pub const COLUMNS: [(&str, &str); N_COLUMNS] = [
     ("step", "steps completed"),
     ("time", "s"),
@@ -32,7 +33,7 @@ pub const COLUMNS: [(&str, &str); N_COLUMNS] = [
     ("normal_force", "N, grains on the top wall, F_y"),
     ("friction", "F_s/F_n with the imposed F_n"),
     ("void_ratio", "e = V_T/V_S − 1"),
-    ("coordination", "contacts per free grain with ≥ 2 contacts"),
+    ("coordination", "C_m = tr F, contacts per free grain, all free grains (rattlers included)"),
     ("fabric_xx", "mean fabric of unit branch directions"),
     ("fabric_xy", "mean fabric"),
     ("fabric_yy", "mean fabric"),
@@ -56,6 +57,20 @@ pub const COLUMNS: [(&str, &str); N_COLUMNS] = [
     ("fabric_quotient", "F_xx/F_yy"),
     ("inertia_deviator", "I_yy − I_xx, kg·m²"),
     ("inertia_quotient", "I_xx/I_yy"),
+    ("coordination_no_rattlers", "contacts per free grain with ≥ 2 contacts"),
+    ("stress_height", "m, h_σ between the wall layers' inner contact surfaces; σ is over V = L h_σ"),
+    ("fabric_norm_deviator", "(F_yy − F_xx)/C_m"),
+    ("fabric_principal_quotient", "F_M/F_m, principal values"),
+    ("inertia_norm_deviator", "(I_yy − I_xx)/tr I"),
+    ("inertia_principal_quotient", "I_M/I_m, principal values"),
+    ("orientation_norm_deviator", "(J_yy − J_xx)/tr J, J = tr(I)δ − I (long axis major)"),
+    ("orientation_quotient", "J_xx/J_yy"),
+    ("orientation_principal_quotient", "J_M/J_m (= I_M/I_m)"),
+    ("fabric_raw_xx", "m², length-weighted fabric (1/N_p) Σ_p Σ_c l_i l_j"),
+    ("fabric_raw_xy", "m²"),
+    ("fabric_raw_yy", "m²"),
+    ("theta_fabric_raw", "degrees, major principal direction of the length-weighted fabric"),
+    ("stress_ratio", "σ_xx/σ_yy"),
 ];
 
 /// One row of the series.
@@ -66,6 +81,9 @@ pub fn row(m: &MacroSample, micro: &MicroTensors) -> Row {
     let f = &micro.fabric.tensor;
     let i = &micro.inertia.tensor;
     let s = Tensor2::new(m.stress[0], m.stress[1], m.stress[2], m.stress[3]);
+    let (af, ai) = (Anisotropy::of(f), Anisotropy::of(i));
+    let aj = Anisotropy::of(&orientation_tensor(i));
+    let raw = &micro.fabric_raw;
     [
         m.step as f64,
         m.time,
@@ -74,7 +92,7 @@ pub fn row(m: &MacroSample, micro: &MicroTensors) -> Row {
         m.normal_force,
         m.friction,
         m.void_ratio,
-        m.coordination,
+        micro.fabric.coordination,
         f.xx,
         f.xy,
         f.yy,
@@ -98,6 +116,20 @@ pub fn row(m: &MacroSample, micro: &MicroTensors) -> Row {
         f.quotient(),
         i.deviator(),
         i.quotient(),
+        m.coordination_no_rattlers,
+        m.stress_height,
+        af.normalised_deviator,
+        af.principal_quotient,
+        ai.normalised_deviator,
+        ai.principal_quotient,
+        aj.normalised_deviator,
+        aj.quotient,
+        aj.principal_quotient,
+        raw.xx,
+        raw.xy,
+        raw.yy,
+        raw.major_direction_deg(),
+        s.xx / s.yy,
     ]
 }
 

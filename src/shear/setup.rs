@@ -161,7 +161,7 @@ pub fn build_shear_cell(config: &ShearConfig, packing: &Packing) -> Result<Shear
     b.add_plugin(MicroMeasurePlugin {
         every: 0,
         layers: config.layers,
-        strain_unit: config.profile_increment(),
+        strain_unit: config.profile_increment,
         strain_window: (config.steady_from, config.strain),
         ..MicroMeasurePlugin::default()
     });
