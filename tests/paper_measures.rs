@@ -102,7 +102,8 @@ fn run() -> &'static (RunOutcome, std::path::PathBuf, f64) {
         };
         let dir = std::env::temp_dir().join(format!("polydem-measures-test-{}", std::process::id()));
         let o = run_shear(&cfg, &packing, &dir, false).expect("run");
-        (o, dir, packing.domain.width)
+        let width = o.width;
+        (o, dir, width)
     })
 }
 
@@ -134,19 +135,22 @@ fn coordination_equals_contact_ends_per_free_grain() {
     let packing = crate::common::shrunk_tessellation(200, 20.0, 10.0, 12, 0.9);
     let mut cell = build_shear_cell(&ShearConfig { threads: 1, ..ShearConfig::default() }, &packing).unwrap();
     cell.sim.world.insert_resource(MeasureEvery(1));
-    cell.sim.run(3000);
+    cell.sim.run(15_000); // the top wall compacts the loose sample
     let c_m = cell.sim.world.resource::<MicroTensors>().fabric.coordination;
     let counted = coordination(&cell.sim.world, 2);
     eprintln!("C_m = {c_m:.4}, (2 C_gg + C_gw)/N = {:.4} ({} grains)", counted.mean, counted.grains);
-    assert!(counted.grain_grain > 100, "the settling cell should be in contact");
+    assert!(counted.grain_grain > 50 && counted.grain_wall > 10, "the settling cell should be in contact: {counted:?}");
     assert!(close(c_m, counted.mean, 1e-12), "{c_m} vs {}", counted.mean);
 }
 
 #[test]
 fn stress_over_the_inner_contact_surfaces_equals_the_wall_stress() {
-    // Static (start of shear, walls at rest after settling): σ_yy = F_n/L within 1 %.
-    // Steady shear (mean over γ ≥ 0.2): σ_yy = F_n/L and σ_yx = F_s/L within 1 %, with F_n,
-    // F_s the forces of the grains on the top wall (Rothenburg–Selvadurai over V = L h_σ).
+    // Start of shear (after settling): σ_yy = p = F_n/L (imposed) within 1 %; the force of
+    // the grains on the top wall itself still rings by a few % about F_n as the wall settles.
+    // Steady shear (means over γ ≥ 0.2): σ_yy = F_n/L within 1 %, F_n the force of the grains
+    // on the top wall (Rothenburg–Selvadurai over V = L h_σ; over the centroid lines' V = L h
+    // it would be h_σ/h ≈ 0.7 of it in this 10 d cell), and σ_yx = (F_s/L)(h_τ/h_σ) within
+    // 1 % with h_τ between the walls' shear-load surfaces; h_σ − h_τ < d/2.
     let (o, _, width) = run();
     let s = &o.start;
     eprintln!(
@@ -156,7 +160,8 @@ fn stress_over_the_inner_contact_surfaces_equals_the_wall_stress() {
         s.stress_height * 1e3,
         s.height * 1e3
     );
-    assert!(close(s.stress_yy * width, s.normal_force, 0.01));
+    let imposed = ShearConfig::default().pressure * width;
+    assert!(close(s.stress_yy * width, imposed, 0.01), "σ_yy L {} vs p L {imposed}", s.stress_yy * width);
     assert!(s.stress_height < s.height, "the inner surfaces lie inside the centroid lines");
     let strain = column(o, "strain");
     let window: Vec<usize> = (0..strain.len()).filter(|&k| strain[k] >= 0.2).collect();
@@ -166,9 +171,16 @@ fn stress_over_the_inner_contact_surfaces_equals_the_wall_stress() {
     };
     let (syy, syx, sxy) = (pick("stress_yy") * width, pick("stress_yx") * width, pick("stress_xy") * width);
     let (fnn, fs) = (pick("normal_force"), pick("shear_force"));
-    eprintln!("steady: σ_yy L = {syy:.3} N vs F_n {fnn:.3} N; σ_yx L = {syx:.3}, σ_xy L = {sxy:.3} vs F_s {fs:.3} N");
+    let (h_s, h_t) = (pick("stress_height"), pick("shear_stress_height"));
+    eprintln!(
+        "steady: σ_yy L = {syy:.3} N vs F_n {fnn:.3} N; σ_yx L = {syx:.3}, σ_xy L = {sxy:.3} vs F_s {fs:.3} N; \
+         h_σ = {:.4} mm, h_τ = {:.4} mm",
+        h_s * 1e3,
+        h_t * 1e3
+    );
     assert!(close(syy, fnn, 0.01), "σ_yy L {syy} vs F_n {fnn}");
-    assert!(close(syx.abs(), fs, 0.01), "σ_yx L {syx} vs F_s {fs}");
+    assert!(close(syx.abs() * h_s / h_t, fs, 0.01), "σ_yx L h_σ/h_τ {} vs F_s {fs}", syx.abs() * h_s / h_t);
+    assert!(h_s - h_t < 0.5e-3 && h_s >= h_t, "h_σ {h_s} h_τ {h_t}");
 }
 
 #[test]

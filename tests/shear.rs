@@ -48,7 +48,7 @@ fn shear_run_writes_its_files_and_completes() {
 fn time_averaged_wall_normal_force_equals_imposed_normal_force() {
     let (o, _) = steady_run();
     let (fn_mean, err) = steady(o, "normal_force");
-    let imposed = ShearConfig::default().pressure * small_packing(3).domain.width;
+    let imposed = ShearConfig::default().pressure * o.width; // the period after the settle's lateral servo
     eprintln!("normal force {fn_mean:.2} ± {err:.2} N, imposed {imposed:.2} N");
     assert!((fn_mean - imposed).abs() < 0.01 * imposed, "{fn_mean} vs {imposed}");
 }

@@ -110,6 +110,9 @@ pub struct MacroSample {
     pub damping_share: f64,
     /// Distance between the wall layers' inner contact surfaces `h_σ`, m ([`contact_surfaces`]).
     pub stress_height: f64,
+    /// Distance between the walls' shear-load surfaces `h_τ`, m ([`shear_load_surfaces`];
+    /// `h_σ` when the walls carry no shear).
+    pub shear_stress_height: f64,
     /// Rothenburg–Selvadurai stress over `V = L h_σ`, N/m, compression positive
     /// ([`crate::measure::stress`]: branch vectors between free grains, the free grain's
     /// term for contacts with wall grains). Stored as `[σ_xx, σ_xy, σ_yx, σ_yy]`.
@@ -134,7 +137,7 @@ pub fn layer_heights(geometry: &ShearGeometry, members: &[(Entity, DVec2)]) -> (
 /// Heights (bottom, top) of the wall layers' inner contact surfaces, m: for each wall the
 /// mean height of its contact points with free grains, weighted by the normal (y) force the
 /// wall exerts on the free grain there (`Σ w_c y_c / Σ w_c`). That is the height at which
-/// the wall's load enters the free grains, and with it the per-grain stress sum gives
+/// the wall's normal load enters the free grains, and with it the per-grain stress sum gives
 /// `σ_yy V = W_top ȳ_top − W_bottom ȳ_bottom` exactly in statics (`W` each wall's load).
 /// `None` when a wall carries no compressive load (then the caller falls back to the
 /// centroid lines).
@@ -143,7 +146,34 @@ pub fn contact_surfaces<'a>(
     table: &GrainTable,
     contacts: impl Iterator<Item = (&'a ContactPair, &'a ContactGeometry, &'a ContactForce)>,
 ) -> Option<(f64, f64)> {
-    // (Σ w y, Σ w) for bottom and top.
+    let ((bs, bw), (ts, tw)) = load_moments(geometry, table, contacts, |f| f.y)?;
+    (bw > 0.0 && tw < 0.0).then(|| (bs / bw, ts / tw))
+}
+
+/// The same heights weighted by the shear (x) force of each wall on the free grains: where
+/// the walls' shear load enters. With them `σ_yx V_x = F_s,top ȳ_top − F_s,bottom ȳ_bottom`
+/// in statics. They lie a fraction of a diameter inside the normal-load surfaces (tips and
+/// interlocked grains carry more shear), so over `V = L h_σ` the component `σ_yx` is `F_s/L`
+/// times `h_τ/h_σ` ([`MacroSample::shear_stress_height`]). `None` when a wall carries no
+/// shear load.
+pub fn shear_load_surfaces<'a>(
+    geometry: &ShearGeometry,
+    table: &GrainTable,
+    contacts: impl Iterator<Item = (&'a ContactPair, &'a ContactGeometry, &'a ContactForce)>,
+) -> Option<(f64, f64)> {
+    let ((bs, bw), (ts, tw)) = load_moments(geometry, table, contacts, |f| f.x)?;
+    (bw != 0.0 && tw != 0.0).then(|| (bs / bw, ts / tw))
+}
+
+/// `(Σ w y, Σ w)` over the contacts of each wall (bottom, top) with free grains, `w` the
+/// component `pick` of the force the wall exerts on the free grain, `y` the contact point's
+/// height. `None` when a slot is outside the table.
+fn load_moments<'a>(
+    geometry: &ShearGeometry,
+    table: &GrainTable,
+    contacts: impl Iterator<Item = (&'a ContactPair, &'a ContactGeometry, &'a ContactForce)>,
+    pick: impl Fn(DVec2) -> f64,
+) -> Option<((f64, f64), (f64, f64))> {
     let (mut b, mut t) = ((0.0, 0.0), (0.0, 0.0));
     for (p, geom, f) in contacts {
         let (wi, wj) = (table.wall.get(p.slot_i as usize)?, table.wall.get(p.slot_j as usize)?);
@@ -153,15 +183,16 @@ pub fn contact_surfaces<'a>(
             (None, Some(w)) => (*w, -f.vector),
             _ => continue,
         };
+        let w = pick(on_free);
         if wall == geometry.bottom {
-            b.0 += on_free.y * geom.point.y;
-            b.1 += on_free.y;
+            b.0 += w * geom.point.y;
+            b.1 += w;
         } else if wall == geometry.top {
-            t.0 -= on_free.y * geom.point.y;
-            t.1 -= on_free.y;
+            t.0 += w * geom.point.y;
+            t.1 += w;
         }
     }
-    (b.1 > 0.0 && t.1 > 0.0).then(|| (b.0 / b.1, t.0 / t.1))
+    Some((b, t))
 }
 
 /// Keep the rotation profile's layer bounds at the wall layers' current centroid lines
@@ -221,6 +252,8 @@ pub fn measure_macro(
     }
     let (face_bottom, face_top) = contact_surfaces(g, &table, forces.iter()).unwrap_or((yb, yt));
     let stress_height = face_top - face_bottom;
+    let shear_stress_height =
+        shear_load_surfaces(g, &table, forces.iter()).map_or(stress_height, |(lo, hi)| hi - lo);
     let stress = stress_of_contacts(
         forces.iter(),
         |_, slot| table.position[slot as usize],
@@ -243,6 +276,7 @@ pub fn measure_macro(
         height,
         coordination_no_rattlers: if n > 0 { sum as f64 / n as f64 } else { 0.0 },
         stress_height,
+        shear_stress_height,
         rattlers: if n_free > 0 { 1.0 - n as f64 / n_free as f64 } else { 0.0 },
         kinetic_energy: ke,
         damping_share: if shear_force != 0.0 { damp_x / shear_force } else { 0.0 },

@@ -101,6 +101,8 @@ pub struct RunOutcome {
     pub grains: usize,
     /// Free grains (not in a wall layer).
     pub free_grains: usize,
+    /// Period L of the cell during shear (after the lateral servo of the settle), m.
+    pub width: f64,
     /// Worker threads.
     pub threads: usize,
     /// h₀, m.
@@ -368,6 +370,7 @@ pub fn run_shear(config: &ShearConfig, packing: &Packing, out: &Path, progress: 
         particle_steps_per_second: steps as f64 * grains as f64 / shear_time.max(1e-9),
         grains,
         free_grains: w.resource::<MicroTensors>().grains,
+        width: w.resource::<ShearGeometry>().width,
         threads: cell.sim.threads(),
         h0,
         diagnostics: format!("{:?}", cell.sim.diagnostics()),
@@ -403,6 +406,7 @@ struct Summary<'a> {
     settle_steps: u64,
     dt: f64,
     h0: f64,
+    width: f64,
     grains: usize,
     threads: usize,
     wall_time: f64,
@@ -440,6 +444,7 @@ fn write_summary(config: &ShearConfig, o: &RunOutcome, out: &Path) -> Result<(),
         settle_steps: o.settle_steps,
         dt: o.dt,
         h0: o.h0,
+        width: o.width,
         grains: o.grains,
         threads: o.threads,
         wall_time: o.wall_time,
