@@ -76,7 +76,8 @@ pub struct ShearConfig {
     /// `crate::shear::lateral`): shear then starts from the isotropic state of the packing.
     pub settle_lateral: bool,
     /// With `settle_lateral`, settling also waits until σ_xx/p and σ_yy/p are within this
-    /// tolerance of 1 (dimensionless).
+    /// tolerance of 1 and σ_xy/p within it of 0 (dimensionless; the top wall slides freely in
+    /// x while settling).
     pub settle_stress_tolerance: f64,
     /// Settling ends when the top wall's vertical speed is below this fraction of `velocity`.
     pub settle_velocity: f64,

@@ -26,7 +26,7 @@ use super::measure::ShearGeometry;
 
 /// Gain `g` of the servo (dimensionless): the lateral strain applied per adjustment is
 /// `g (σ_xx − p)/k_n`.
-pub const SERVO_GAIN: f64 = 0.05;
+pub const SERVO_GAIN: f64 = 0.1;
 
 /// Stretch the periodic cell affinely in x by `factor` about its left edge: every grain's
 /// x (wall members included), the period, the imposed normal force `F_n = p L` of the top

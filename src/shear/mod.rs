@@ -10,6 +10,7 @@
 //! * [`series`]: the sampled series, its CSV file and the steady-state statistics;
 //! * [`distributions`]: polar histograms, rotation PDF, rotation profile and band width;
 //! * [`lateral`]: the lateral stress servo of the settling phase (σ_xx = p at the start);
+//! * [`settle`]: the settling phase (damped top wall, lateral servo, stop rule);
 //! * [`run`]: the driver (settling, shearing, progress, Ctrl-C, output files).
 
 pub mod config;
@@ -19,6 +20,7 @@ pub mod measure;
 pub mod run;
 pub mod sample;
 pub mod series;
+pub mod settle;
 pub mod setup;
 
 pub use config::ShearConfig;

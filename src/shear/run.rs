@@ -1,10 +1,9 @@
 //! The shear run: settle, shear to the end strain, sample, report progress, stop cleanly.
 //!
-//! 1. **Settle**: friction `settle_friction` (default: the working μ), no shear, background
-//!    damping `settle_damping`; the top wall relaxes under F_n and, with `settle_lateral`
-//!    (default), the period follows σ_xx = p ([`super::lateral`]), until the top wall's
-//!    vertical speed is below `settle_velocity · v` and σ_xx and σ_yy are within
-//!    `settle_stress_tolerance` of p (checked every 100 steps), or `settle_steps`. Then friction
+//! 1. **Settle** ([`super::settle`]): friction `settle_friction` (default: the working μ),
+//!    no shear; the top wall relaxes under F_n, damped, and (with `settle_lateral`, the
+//!    default) slides freely in x while the period follows σ_xx = p, until the wall is at
+//!    rest and σ_xx, σ_yy = p, σ_xy = 0 within `settle_stress_tolerance`. Then friction
 //!    μ and damping ν_b are restored, and one step at rest measures the **start state**
 //!    (σ_xx/σ_yy, C_m, z without rattlers, e, h) written under `start` in `summary.json`.
 //! 2. **Shear**: friction μ; top wall at −v/2, bottom at +v/2 (mirrored with `sense = +1`); h₀ and the strain origin
@@ -26,7 +25,6 @@ use std::time::Instant;
 
 use super::config::ShearConfig;
 use super::distributions::{write_polar, write_profile, write_rotation_pdf};
-use super::lateral::{servo_factor, stretch_period};
 use super::measure::{MacroSample, ShearGeometry, layer_heights};
 use super::series::{MeanError, Row, SeriesWriter, row, steady_state};
 use super::setup::{ShearCell, build_shear_cell};
@@ -234,36 +232,15 @@ pub fn run_shear(config: &ShearConfig, packing: &Packing, out: &Path, progress: 
     let grains = packing.grains.len();
     let dt = cell.sim.clock().dt;
 
-    // 1. Settle under F_n without friction and without shear, strongly damped.
-    set_friction(&mut cell, config.settling_friction());
-    cell.sim.world.resource_mut::<SimParams>().background_damping = config.settle_damping;
-    let mut settle = 0u64;
+    // 1. Settle under F_n, no shear (see `super::settle`).
     let mut bar = Progress { enabled: progress, start: Instant::now(), last: Instant::now() };
-    cell.sim.world.insert_resource(MeasureEvery(100));
-    while settle < config.settle_steps && !interrupted() {
-        cell.sim.run(100);
-        settle += 100;
-        let vy = cell.sim.world.get::<Wall>(cell.top).map_or(0.0, |w| w.velocity.y);
-        let stress = cell.sim.world.resource::<MacroSample>().stress;
-        let (rxx, ryy) = (stress[0] / config.pressure, stress[3] / config.pressure);
-        if config.settle_lateral {
-            let f = servo_factor(stress[0], config.pressure, config.normal_stiffness);
-            stretch_period(&mut cell.sim.world, f, config.pressure);
-        }
-        bar.tick(
-            "settling",
-            settle,
-            config.settle_steps,
-            grains,
-            &format!("top wall v_y {vy:.2e} m/s, σ_xx/p {rxx:.4}, σ_yy/p {ryy:.4}"),
-        );
-        let lateral_ok = !config.settle_lateral
-            || ((rxx - 1.0).abs() <= config.settle_stress_tolerance
-                && (ryy - 1.0).abs() <= config.settle_stress_tolerance);
-        if vy.abs() < config.settle_velocity * config.velocity && lateral_ok && settle >= 1000 {
-            break;
-        }
-    }
+    let settle_max = config.settle_steps;
+    let mut settle = super::settle::settle(
+        &mut cell,
+        config,
+        |steps, status| bar.tick("settling", steps, settle_max, grains, &status),
+        interrupted,
+    );
     set_friction(&mut cell, config.friction);
     cell.sim.world.resource_mut::<SimParams>().background_damping = config.background_damping;
     let start = measure_start(&mut cell);

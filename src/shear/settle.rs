@@ -1,0 +1,93 @@
+//! The settling phase before shear: the packing comes to rest under the imposed load in the
+//! periodic cell, with the stress state it was compressed to.
+//!
+//! * Friction `settle_friction` (default the working μ) and background damping
+//!   `settle_damping` (s⁻¹) on the free grains.
+//! * The top wall carries `F_n = p L` in y and, with `settle_lateral`, slides freely in x
+//!   (no shear traction), while the period follows σ_xx = p ([`super::lateral`]).
+//! * **Wall damping.** The top wall (mass `M`) on the packing is a stiff, lightly damped
+//!   oscillator (ω ≈ 7e4 s⁻¹ for 300 grains; the contact dashpots barely damp it): with the
+//!   load alone it rang with |v_y| up to 0.1–0.4 m/s and σ_yy between 0.9 and 1.4 p for
+//!   2e5 steps, and a stop on `|v_y|` small caught a random phase of that ringing. While
+//!   settling the wall therefore also feels `−M ν_w v` ([`WALL_DAMPING`]), updated every
+//!   [`WALL_UPDATE`] steps (`ν_w` times that interval ≈ 0.1, so the sampled damper is
+//!   stable); it vanishes at rest, so the settled state does not depend on it.
+//! * Every 100 steps: the servo adjusts the period; settling ends once the top wall's
+//!   vertical speed is below `settle_velocity · v` and (with `settle_lateral`) σ_xx/p and
+//!   σ_yy/p are within `settle_stress_tolerance` of 1 and σ_xy/p within it of 0, after at
+//!   least 1000 steps, or after `settle_steps`.
+
+use super::config::ShearConfig;
+use super::lateral::{servo_factor, stretch_period};
+use super::measure::MacroSample;
+use super::setup::ShearCell;
+use crate::measure::MeasureEvery;
+use crate::prelude::*;
+
+/// Damping rate `ν_w` of the top wall while settling, s⁻¹.
+pub const WALL_DAMPING: f64 = 5e4;
+
+/// Steps between updates of the wall damping force.
+pub const WALL_UPDATE: u64 = 20;
+
+/// Settle `cell` (module docs). `tick(steps, status)` is called every 100 steps (progress
+/// reporting); `stop()` is polled there too (an interrupt ends settling early). Returns the
+/// steps run. Friction and damping are left at their settling values.
+pub fn settle(
+    cell: &mut ShearCell,
+    config: &ShearConfig,
+    mut tick: impl FnMut(u64, String),
+    stop: impl Fn() -> bool,
+) -> u64 {
+    let world = &mut cell.sim.world;
+    for m in &mut world.resource_mut::<Materials>().0 {
+        m.friction = config.settling_friction();
+    }
+    world.resource_mut::<SimParams>().background_damping = config.settle_damping;
+    world.insert_resource(MeasureEvery(100));
+    if config.settle_lateral {
+        world.get_mut::<Wall>(cell.top).unwrap().x = AxisControl::Force(0.0);
+    }
+    let mut steps = 0u64;
+    while steps < config.settle_steps && !stop() {
+        for _ in 0..100 / WALL_UPDATE {
+            damp_top_wall(cell, config);
+            cell.sim.run(WALL_UPDATE);
+        }
+        steps += 100;
+        let vy = cell.sim.world.get::<Wall>(cell.top).map_or(0.0, |w| w.velocity.y);
+        let stress = cell.sim.world.resource::<MacroSample>().stress;
+        let (rxx, ryy) = (stress[0] / config.pressure, stress[3] / config.pressure);
+        let rxy = 0.5 * (stress[1] + stress[2]) / config.pressure;
+        if config.settle_lateral {
+            let f = servo_factor(stress[0], config.pressure, config.normal_stiffness);
+            stretch_period(&mut cell.sim.world, f, config.pressure);
+        }
+        tick(steps, format!("top wall v_y {vy:.2e} m/s, σ_xx/p {rxx:.4}, σ_yy/p {ryy:.4}, σ_xy/p {rxy:+.4}"));
+        let tol = config.settle_stress_tolerance;
+        let lateral_ok =
+            !config.settle_lateral || ((rxx - 1.0).abs() <= tol && (ryy - 1.0).abs() <= tol && rxy.abs() <= tol);
+        if vy.abs() < config.settle_velocity * config.velocity && lateral_ok && steps >= 1000 {
+            break;
+        }
+    }
+    // Back to the shear phase's wall control: F_n alone in y, at rest in x.
+    let normal_force = cell.sim.world.resource::<super::ShearGeometry>().normal_force;
+    let mut top = cell.sim.world.get_mut::<Wall>(cell.top).unwrap();
+    top.y = AxisControl::Force(-normal_force);
+    top.x = AxisControl::Velocity(0.0);
+    top.velocity.x = 0.0;
+    steps
+}
+
+/// Set the top wall's applied force to the load plus `−M ν_w v` (x only when it is free).
+fn damp_top_wall(cell: &mut ShearCell, config: &ShearConfig) {
+    let normal_force = cell.sim.world.resource::<super::ShearGeometry>().normal_force;
+    let mut w = cell.sim.world.get_mut::<Wall>(cell.top).unwrap();
+    let c = w.mass * WALL_DAMPING;
+    let v = w.velocity;
+    w.y = AxisControl::Force(-normal_force - c * v.y);
+    if config.settle_lateral {
+        w.x = AxisControl::Force(-c * v.x);
+    }
+}
