@@ -13,6 +13,7 @@ mod invariance;
 mod micro;
 mod paper_measures;
 mod periodic;
+mod preparation;
 #[cfg(feature = "rerun")]
 mod record;
 mod referee;
