@@ -10,6 +10,7 @@ mod determinism;
 mod friction;
 mod geometry;
 mod invariance;
+mod layer_profiles;
 mod micro;
 mod paper_measures;
 mod periodic;

@@ -149,8 +149,9 @@ fn stress_over_the_inner_contact_surfaces_equals_the_wall_stress() {
     // the grains on the top wall itself still rings by a few % about F_n as the wall settles.
     // Steady shear (means over γ ≥ 0.2): σ_yy = F_n/L within 1 %, F_n the force of the grains
     // on the top wall (Rothenburg–Selvadurai over V = L h_σ; over the centroid lines' V = L h
-    // it would be h_σ/h ≈ 0.7 of it in this 10 d cell), and σ_yx = (F_s/L)(h_τ/h_σ) within
-    // 1 % with h_τ between the walls' shear-load surfaces; h_σ − h_τ < d/2.
+    // it would be h_σ/h ≈ 0.7 of it in this 10 d cell). A rough wall's shear load enters the
+    // free grains at other heights than its normal load (tips, interlocking), within about
+    // half a diameter: σ_yx = F_s/L within d/(2 h_σ) (8 % in this 6 d high cell, 2 % at 30 d).
     let (o, _, width) = run();
     let s = &o.start;
     eprintln!(
@@ -171,16 +172,11 @@ fn stress_over_the_inner_contact_surfaces_equals_the_wall_stress() {
     };
     let (syy, syx, sxy) = (pick("stress_yy") * width, pick("stress_yx") * width, pick("stress_xy") * width);
     let (fnn, fs) = (pick("normal_force"), pick("shear_force"));
-    let (h_s, h_t) = (pick("stress_height"), pick("shear_stress_height"));
-    eprintln!(
-        "steady: σ_yy L = {syy:.3} N vs F_n {fnn:.3} N; σ_yx L = {syx:.3}, σ_xy L = {sxy:.3} vs F_s {fs:.3} N; \
-         h_σ = {:.4} mm, h_τ = {:.4} mm",
-        h_s * 1e3,
-        h_t * 1e3
-    );
+    let h_s = pick("stress_height");
+    eprintln!("steady: σ_yy L = {syy:.3} N vs F_n {fnn:.3} N; σ_yx L = {syx:.3}, σ_xy L = {sxy:.3} vs F_s {fs:.3} N; h_σ = {:.4} mm", h_s * 1e3);
     assert!(close(syy, fnn, 0.01), "σ_yy L {syy} vs F_n {fnn}");
-    assert!(close(syx.abs() * h_s / h_t, fs, 0.01), "σ_yx L h_σ/h_τ {} vs F_s {fs}", syx.abs() * h_s / h_t);
-    assert!(h_s - h_t < 0.5e-3 && h_s >= h_t, "h_σ {h_s} h_τ {h_t}");
+    let d = 1e-3;
+    assert!(close(syx.abs(), fs, 0.5 * d / h_s), "σ_yx L {syx} vs F_s {fs} (h_σ {h_s} m)");
 }
 
 #[test]

@@ -6,7 +6,7 @@
 //! * micro-mechanics: [`tensor2`] (2×2 tensors, principal directions in degrees),
 //! [`anisotropy`] (deviators, quotients, the orientation tensor and their sign convention),
 //! [`fabric`], [`inertia`], [`polar`] and [`histogram`] (distributions with bin edges),
-//! [`localisation`] (layer profiles, shear-band width), [`rotation_stats`], and the ECS side in
+//! [`localisation`] (layer profiles, shear-band width), [`layers`] (per-layer kinematics and structure), [`rotation_stats`], and the ECS side in
 //! [`systems`] ([`MicroMeasurePlugin`]).
 
 pub mod anisotropy;
@@ -14,6 +14,7 @@ pub mod contacts;
 pub mod fabric;
 pub mod histogram;
 pub mod inertia;
+pub mod layers;
 pub mod localisation;
 pub mod polar;
 pub mod rotation_stats;

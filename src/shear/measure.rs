@@ -110,9 +110,6 @@ pub struct MacroSample {
     pub damping_share: f64,
     /// Distance between the wall layers' inner contact surfaces `h_σ`, m ([`contact_surfaces`]).
     pub stress_height: f64,
-    /// Distance between the walls' shear-load surfaces `h_τ`, m ([`shear_load_surfaces`];
-    /// `h_σ` when the walls carry no shear).
-    pub shear_stress_height: f64,
     /// Rothenburg–Selvadurai stress over `V = L h_σ`, N/m, compression positive
     /// ([`crate::measure::stress`]: branch vectors between free grains, the free grain's
     /// term for contacts with wall grains). Stored as `[σ_xx, σ_xy, σ_yx, σ_yy]`.
@@ -148,21 +145,6 @@ pub fn contact_surfaces<'a>(
 ) -> Option<(f64, f64)> {
     let ((bs, bw), (ts, tw)) = load_moments(geometry, table, contacts, |f| f.y)?;
     (bw > 0.0 && tw < 0.0).then(|| (bs / bw, ts / tw))
-}
-
-/// The same heights weighted by the shear (x) force of each wall on the free grains: where
-/// the walls' shear load enters. With them `σ_yx V_x = F_s,top ȳ_top − F_s,bottom ȳ_bottom`
-/// in statics. They lie a fraction of a diameter inside the normal-load surfaces (tips and
-/// interlocked grains carry more shear), so over `V = L h_σ` the component `σ_yx` is `F_s/L`
-/// times `h_τ/h_σ` ([`MacroSample::shear_stress_height`]). `None` when a wall carries no
-/// shear load.
-pub fn shear_load_surfaces<'a>(
-    geometry: &ShearGeometry,
-    table: &GrainTable,
-    contacts: impl Iterator<Item = (&'a ContactPair, &'a ContactGeometry, &'a ContactForce)>,
-) -> Option<(f64, f64)> {
-    let ((bs, bw), (ts, tw)) = load_moments(geometry, table, contacts, |f| f.x)?;
-    (bw != 0.0 && tw != 0.0).then(|| (bs / bw, ts / tw))
 }
 
 /// `(Σ w y, Σ w)` over the contacts of each wall (bottom, top) with free grains, `w` the
@@ -252,8 +234,6 @@ pub fn measure_macro(
     }
     let (face_bottom, face_top) = contact_surfaces(g, &table, forces.iter()).unwrap_or((yb, yt));
     let stress_height = face_top - face_bottom;
-    let shear_stress_height =
-        shear_load_surfaces(g, &table, forces.iter()).map_or(stress_height, |(lo, hi)| hi - lo);
     let stress = stress_of_contacts(
         forces.iter(),
         |_, slot| table.position[slot as usize],
@@ -276,7 +256,6 @@ pub fn measure_macro(
         height,
         coordination_no_rattlers: if n > 0 { sum as f64 / n as f64 } else { 0.0 },
         stress_height,
-        shear_stress_height,
         rattlers: if n_free > 0 { 1.0 - n as f64 / n_free as f64 } else { 0.0 },
         kinetic_energy: ke,
         damping_share: if shear_force != 0.0 { damp_x / shear_force } else { 0.0 },

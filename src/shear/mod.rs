@@ -9,6 +9,7 @@
 //!   kinetic energy, background-damping share) as a system in `StepSet::Measure`;
 //! * [`series`]: the sampled series, its CSV file and the steady-state statistics;
 //! * [`distributions`]: polar histograms, rotation PDF, rotation profile and band width;
+//! * [`layers`]: per-layer profiles written with the series (`layers.csv`);
 //! * [`lateral`]: the lateral stress servo of the settling phase (σ_xx = p at the start);
 //! * [`settle`]: the settling phase (damped top wall, lateral servo, stop rule);
 //! * [`run`]: the driver (settling, shearing, progress, Ctrl-C, output files).
@@ -16,6 +17,7 @@
 pub mod config;
 pub mod distributions;
 pub mod lateral;
+pub mod layers;
 pub mod measure;
 pub mod run;
 pub mod sample;

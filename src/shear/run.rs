@@ -12,7 +12,8 @@
 //!    files hold everything computed so far.
 //!
 //! Files in the output directory: `config.toml` (the resolved configuration, written
-//! first; with `packing`, its sample keys are the packing's: [`ShearConfig::describing`]), `series.csv` (flushed every row), `summary.json` (at the end).
+//! first; with `packing`, its sample keys are the packing's: [`ShearConfig::describing`]), `series.csv` (flushed every row), `layers.csv` (per-layer profiles,
+//! [`super::layers`]), `summary.json` (at the end).
 //!
 //! Recordings (`rrd`, `vtk`; see [`crate::record`]) cover the shear phase: their writers are
 //! inserted when shearing begins and closed after the loop, whichever way it ended.
@@ -25,6 +26,7 @@ use std::time::Instant;
 
 use super::config::ShearConfig;
 use super::distributions::{write_polar, write_profile, write_rotation_pdf};
+use super::layers::{LayerSeries, LayersWriter};
 use super::measure::{MacroSample, ShearGeometry, layer_heights};
 use super::series::{MeanError, Row, SeriesWriter, row, steady_state};
 use super::setup::{ShearCell, build_shear_cell};
@@ -101,6 +103,8 @@ pub struct RunOutcome {
     pub free_grains: usize,
     /// Period L of the cell during shear (after the lateral servo of the settle), m.
     pub width: f64,
+    /// Per-layer profiles of every sample, with its strain (`layers.csv`).
+    pub layers: Vec<(f64, LayerSeries)>,
     /// Worker threads.
     pub threads: usize,
     /// h₀, m.
@@ -277,6 +281,9 @@ pub fn run_shear(config: &ShearConfig, packing: &Packing, out: &Path, progress: 
     }
     let series_path = out.join("series.csv");
     let mut writer = io(&series_path, SeriesWriter::create(&series_path))?;
+    let layers_path = out.join("layers.csv");
+    let mut layers_writer = io(&layers_path, LayersWriter::create(&layers_path))?;
+    let mut layer_samples: Vec<(f64, LayerSeries)> = Vec::new();
     let mut samples: Vec<Row> = Vec::new();
     let mut initial_polar: Option<PolarDistributions> = None;
     let mut steady_started = false;
@@ -296,6 +303,9 @@ pub fn run_shear(config: &ShearConfig, packing: &Packing, out: &Path, progress: 
             let r = row(&s, cell.sim.world.resource::<MicroTensors>());
             io(&series_path, writer.push(&r))?;
             samples.push(r);
+            let ls = cell.sim.world.resource::<LayerSeries>().clone();
+            io(&layers_path, layers_writer.push(s.step, s.strain, &ls))?;
+            layer_samples.push((s.strain, ls));
             if initial_polar.is_none() {
                 initial_polar = Some(cell.sim.world.resource::<PolarDistributions>().clone());
             }
@@ -348,6 +358,7 @@ pub fn run_shear(config: &ShearConfig, packing: &Packing, out: &Path, progress: 
         grains,
         free_grains: w.resource::<MicroTensors>().grains,
         width: w.resource::<ShearGeometry>().width,
+        layers: layer_samples,
         threads: cell.sim.threads(),
         h0,
         diagnostics: format!("{:?}", cell.sim.diagnostics()),

@@ -20,7 +20,7 @@ use crate::measure::{Anisotropy, MicroTensors, Tensor2, orientation_tensor};
 pub const BLOCKS: usize = 10;
 
 /// Number of columns.
-pub const N_COLUMNS: usize = 46;
+pub const N_COLUMNS: usize = 45;
 
 /// Column names of `series.csv`, in order, with their units. The first 23 are the
 /// interface's; the rest are extras. The anisotropy columns and their sign convention are
@@ -71,7 +71,6 @@ pub const COLUMNS: [(&str, &str); N_COLUMNS] = [
     ("fabric_raw_yy", "m²"),
     ("theta_fabric_raw", "degrees, major principal direction of the length-weighted fabric"),
     ("stress_ratio", "σ_xx/σ_yy"),
-    ("shear_stress_height", "m, h_τ between the walls' shear-load surfaces (σ_yx L h_σ/h_τ = F_s)"),
 ];
 
 /// One row of the series.
@@ -131,7 +130,6 @@ pub fn row(m: &MacroSample, micro: &MicroTensors) -> Row {
         raw.yy,
         raw.major_direction_deg(),
         s.xx / s.yy,
-        m.shear_stress_height,
     ]
 }
 

@@ -165,6 +165,13 @@ pub fn build_shear_cell(config: &ShearConfig, packing: &Packing) -> Result<Shear
         strain_window: (config.steady_from, config.strain),
         ..MicroMeasurePlugin::default()
     });
+    b.world.insert_resource(super::layers::LayerSeries { layers: config.layers, ..Default::default() });
+    b.schedule.add_systems(
+        super::layers::measure_layers
+            .run_if(crate::measure::measure_due)
+            .after(crate::measure::systems::measure_micro)
+            .in_set(StepSet::Measure),
+    );
     b.add_plugin(crate::record::RecordPlugin);
     let sim = b.build().map_err(SetupError::Build)?;
     Ok(ShearCell { sim, top: top_wall, bottom: bottom_wall, geometry })

@@ -1,0 +1,120 @@
+//! Per-layer profiles of the shear cell, sampled with the series: 20 layers (`layers`)
+//! between the wall layers' current centroid lines (so they follow the walls as the cell
+//! dilates), the quantities of [`crate::measure::layers`], written to `layers.csv` one row per
+//! (sample, layer): `step,strain,layer,y_rel,y,grains,v_x,temperature,spin,void_ratio,`
+//! `coordination,theta_fabric,fabric_anisotropy,theta_orientation,orientation_anisotropy`
+//! (SI: m, m/s, m²/s², rad/s, degrees).
+//!
+//! [`measure_layers`] runs in `StepSet::Measure` after the micro measurements (it reads
+//! [`GrainMicro`]) and writes [`LayerSeries`]; no I/O there.
+
+use bevy_ecs::prelude::*;
+use std::collections::HashMap;
+use std::io::Write;
+
+use super::measure::{ShearGeometry, layer_heights};
+use crate::measure::layers::{LayerGrain, LayerSample, layer_profiles, strip_area};
+use crate::measure::localisation::Layers;
+use crate::measure::{GrainMicro, orientation_tensor};
+use crate::prelude::*;
+
+/// The latest per-layer profiles and the absolute heights of the layer centres.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct LayerSeries {
+    /// Number of layers.
+    pub layers: usize,
+    /// Layer centre heights, m (current walls).
+    pub y: Vec<f64>,
+    /// Profiles of the latest sample, bottom to top.
+    pub samples: Vec<LayerSample>,
+}
+
+/// The measurement system (module docs).
+#[allow(clippy::too_many_arguments)]
+pub fn measure_layers(
+    geometry: Res<ShearGeometry>,
+    table: Res<GrainTable>,
+    micro: Option<Res<GrainMicro>>,
+    members: Query<(&WallMember, &Position)>,
+    grains: Query<(&ParticleId, &Position, &Velocity, &AngularVelocity), Without<WallMember>>,
+    mut out: ResMut<LayerSeries>,
+) {
+    let Some(micro) = micro else { return };
+    let positions: Vec<(Entity, glam::DVec2)> = members.iter().map(|(m, x)| (m.0, x.0)).collect();
+    let (yb, yt) = layer_heights(&geometry, &positions);
+    let layers = Layers::new(out.layers.max(1), yb, yt);
+    // Exact solid area per layer, all grains (wall grains are solid too).
+    let dy = layers.height() / layers.n as f64;
+    let mut solid = vec![0.0; layers.n];
+    if dy > 0.0 {
+        for k in 0..table.len() {
+            let (lo, hi) = (table.aabb_min[k].y, table.aabb_max[k].y);
+            let (a, b) = (((lo - yb) / dy).floor(), ((hi - yb) / dy).floor());
+            if b < 0.0 || a >= layers.n as f64 {
+                continue;
+            }
+            for l in a.max(0.0) as usize..=(b as usize).min(layers.n - 1) {
+                let y0 = yb + l as f64 * dy;
+                solid[l] += strip_area(table.polygon(k), y0, y0 + dy);
+            }
+        }
+    }
+    let state: HashMap<u32, (f64, glam::DVec2, f64)> =
+        grains.iter().map(|(id, x, v, w)| (id.0, (x.0.y, v.0, w.0))).collect();
+    let data: Vec<LayerGrain> = (0..micro.id.len())
+        .filter_map(|r| {
+            let (y, velocity, spin) = *state.get(&micro.id[r].0)?;
+            Some(LayerGrain {
+                y,
+                velocity,
+                spin,
+                contacts: micro.fabric[r].contacts as f64,
+                fabric: micro.fabric[r].tensor,
+                orientation: orientation_tensor(&micro.inertia[r]),
+            })
+        })
+        .collect();
+    out.samples = layer_profiles(&layers, geometry.width, &data, &solid);
+    out.y = (0..layers.n).map(|k| yb + (k as f64 + 0.5) * dy).collect();
+}
+
+/// Writes `layers.csv` (module docs).
+pub struct LayersWriter {
+    out: std::io::BufWriter<std::fs::File>,
+}
+
+impl LayersWriter {
+    /// Create the file with its header.
+    pub fn create(path: &std::path::Path) -> std::io::Result<Self> {
+        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(
+            out,
+            "step,strain,layer,y_rel,y,grains,v_x,temperature,spin,void_ratio,coordination,\
+             theta_fabric,fabric_anisotropy,theta_orientation,orientation_anisotropy"
+        )?;
+        Ok(Self { out })
+    }
+
+    /// Append the layers of one sample and flush.
+    pub fn push(&mut self, step: u64, strain: f64, s: &LayerSeries) -> std::io::Result<()> {
+        for (k, l) in s.samples.iter().enumerate() {
+            writeln!(
+                self.out,
+                "{step},{strain:.10e},{k},{:.6},{:.10e},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.6},{:.10e},{:.6},{:.10e}",
+                l.y_rel,
+                s.y.get(k).copied().unwrap_or(f64::NAN),
+                l.grains,
+                l.v_x,
+                l.temperature,
+                l.spin,
+                l.void_ratio,
+                l.coordination,
+                l.theta_fabric,
+                l.fabric_anisotropy,
+                l.theta_orientation,
+                l.orientation_anisotropy
+            )?;
+        }
+        self.out.flush()
+    }
+}

@@ -1,0 +1,92 @@
+//! Per-layer profiles: the strip area and the layer statistics against closed forms, and on
+//! a steady sheared cell the kinematic relation mean spin = half the vorticity,
+//! `ω̄ = −½ ∂v̄_x/∂y`, layer by layer in the interior.
+
+use polydem::measure::Tensor2;
+use polydem::measure::layers::{LayerGrain, layer_profiles, strip_area};
+use polydem::measure::localisation::Layers;
+use polydem::prelude::*;
+use polydem::shear::*;
+
+#[test]
+fn strip_area_of_a_square_and_a_triangle() {
+    // Unit square between y = 0.25 and 0.6: 0.35 m². Right triangle (0,0), (2,0), (0,2)
+    // between y = 0 and 1: 2 − ½·1·1 = 1.5 m²; above y = 1: 0.5 m²; the strips add up.
+    let sq = [DVec2::new(0.0, 0.0), DVec2::new(1.0, 0.0), DVec2::new(1.0, 1.0), DVec2::new(0.0, 1.0)];
+    assert!((strip_area(&sq, 0.25, 0.6) - 0.35).abs() < 1e-15);
+    assert_eq!(strip_area(&sq, 2.0, 3.0), 0.0);
+    let tri = [DVec2::new(0.0, 0.0), DVec2::new(2.0, 0.0), DVec2::new(0.0, 2.0)];
+    assert!((strip_area(&tri, 0.0, 1.0) - 1.5).abs() < 1e-15);
+    assert!((strip_area(&tri, 1.0, 5.0) - 0.5).abs() < 1e-15);
+    assert!((strip_area(&tri, -1.0, 5.0) - 2.0).abs() < 1e-15);
+}
+
+#[test]
+fn layer_statistics_of_a_constructed_state() {
+    // Two layers of height 1 m over a period of 2 m. Layer 0: grains with v = (1, 0) and
+    // (3, 0), spins 1 and 3, 2 and 4 contacts → v̄_x = 2, T = ½⟨|v − v̄|²⟩ = 0.5 m²/s², ω̄ = 2,
+    // C = 3; solid area 1.5 m² → e = 2·1/1.5 − 1 = 1/3. Fabric diag(2, 0) and diag(0, 1)
+    // average to diag(1, 0.5): θ_F = 0°, anisotropy (1 − 0.5)/1.5 = 1/3.
+    let layers = Layers::new(2, 0.0, 2.0);
+    let g = |x: f64, w: f64, c: f64, f: Tensor2| LayerGrain {
+        y: 0.5,
+        velocity: DVec2::new(x, 0.0),
+        spin: w,
+        contacts: c,
+        fabric: f,
+        orientation: Tensor2::diagonal(1.0, 4.0),
+    };
+    let grains = [g(1.0, 1.0, 2.0, Tensor2::diagonal(2.0, 0.0)), g(3.0, 3.0, 4.0, Tensor2::diagonal(0.0, 1.0))];
+    let p = layer_profiles(&layers, 2.0, &grains, &[1.5, 0.0]);
+    let l = p[0];
+    assert_eq!(l.grains, 2);
+    assert!((l.v_x - 2.0).abs() < 1e-15 && (l.temperature - 0.5).abs() < 1e-15 && (l.spin - 2.0).abs() < 1e-15);
+    assert!((l.coordination - 3.0).abs() < 1e-15);
+    assert!((l.void_ratio - 1.0 / 3.0).abs() < 1e-15);
+    assert!(l.theta_fabric.abs() < 1e-12 && (l.fabric_anisotropy - 1.0 / 3.0).abs() < 1e-15);
+    assert!((l.theta_orientation - 90.0).abs() < 1e-12 && (l.orientation_anisotropy - 0.6).abs() < 1e-15);
+    assert_eq!(p[1].grains, 0);
+}
+
+#[test]
+fn mean_spin_is_half_the_vorticity_in_the_interior_of_a_sheared_cell() {
+    // 200 grains, 20 × 10 d, v = 1.6 m/s to γ = 1.5, profiles averaged over γ ≥ 0.5. For each
+    // interior layer (two layers off each wall), the time-mean spin ω̄_k is compared with
+    // −½ (v̄_{k+1} − v̄_{k−1})/(y_{k+1} − y_{k−1}); the error is three standard errors of the
+    // difference from 10 blocks of the window.
+    let packing = crate::common::shrunk_tessellation(200, 20.0, 10.0, 3, 0.9);
+    let cfg = ShearConfig { velocity: 1.6, strain: 1.5, steady_from: 0.5, every: 200, threads: 1, ..ShearConfig::default() };
+    let dir = std::env::temp_dir().join(format!("polydem-layers-test-{}", std::process::id()));
+    let o = run_shear(&cfg, &packing, &dir, false).expect("run");
+    assert!(dir.join("layers.csv").exists());
+    let window: Vec<&(f64, polydem::shear::layers::LayerSeries)> = o.layers.iter().filter(|(g, _)| *g >= 0.5).collect();
+    let n = window[0].1.samples.len();
+    let blocks = 10;
+    let size = window.len() / blocks;
+    // Per block: spin − (−½ dv/dy) per layer.
+    let diff = |b: usize, k: usize| -> f64 {
+        let rows = &window[b * size..(b + 1) * size];
+        let mean = |f: &dyn Fn(&polydem::shear::layers::LayerSeries) -> f64| {
+            rows.iter().map(|r| f(&r.1)).sum::<f64>() / rows.len() as f64
+        };
+        let w = mean(&|s| s.samples[k].spin);
+        let dv = mean(&|s| (s.samples[k + 1].v_x - s.samples[k - 1].v_x) / (s.y[k + 1] - s.y[k - 1]));
+        w + 0.5 * dv
+    };
+    let mut worst = 0.0f64;
+    for k in 2..n - 2 {
+        let d: Vec<f64> = (0..blocks).map(|b| diff(b, k)).collect();
+        let m = d.iter().sum::<f64>() / blocks as f64;
+        let se = (d.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (blocks * (blocks - 1)) as f64).sqrt();
+        let rows = &window[..blocks * size];
+        let vort = rows
+            .iter()
+            .map(|r| -0.5 * (r.1.samples[k + 1].v_x - r.1.samples[k - 1].v_x) / (r.1.y[k + 1] - r.1.y[k - 1]))
+            .sum::<f64>()
+            / rows.len() as f64;
+        eprintln!("layer {k}: ω̄ + ½ ∂v̄/∂y = {m:+.2} ± {se:.2} rad/s (−½ ∂v̄/∂y = {vort:+.2} rad/s)");
+        worst = worst.max(m.abs() / (3.0 * se).max(1e-12));
+        assert!(m.abs() <= 3.0 * se, "layer {k}: spin differs from half the vorticity by {m} ± {se} rad/s");
+    }
+    eprintln!("largest |difference| / (3 standard errors) = {worst:.2}");
+}
