@@ -48,7 +48,8 @@ fn fabric_principal_quotient_and_normalised_deviator_of_constructed_contacts() {
     // Contacts at 30°, 210° and 120° from the centroid: F^p = R(30°) diag(2, 1) R(30°)ᵀ, so
     // F_M/F_m = 2, F_xx = 2 cos²30° + sin²30° = 1.75, F_yy = 1.25, (F_yy − F_xx)/C_p = −1/6.
     let c = DVec2::new(0.3, -0.2);
-    let pts: Vec<DVec2> = [30.0f64, 210.0, 120.0].iter().map(|a| c + 4e-4 * DVec2::from_angle(a.to_radians())).collect();
+    let pts: Vec<DVec2> =
+        [30.0f64, 210.0, 120.0].iter().map(|a| c + 4e-4 * DVec2::from_angle(a.to_radians())).collect();
     let f = grain_fabric(c, &pts);
     let a = Anisotropy::of(&f.tensor);
     assert!(close(f.tensor.xx, 1.75, 1e-12) && close(f.tensor.yy, 1.25, 1e-12), "{:?}", f.tensor);
@@ -173,7 +174,10 @@ fn stress_over_the_inner_contact_surfaces_equals_the_wall_stress() {
     let (syy, syx, sxy) = (pick("stress_yy") * width, pick("stress_yx") * width, pick("stress_xy") * width);
     let (fnn, fs) = (pick("normal_force"), pick("shear_force"));
     let h_s = pick("stress_height");
-    eprintln!("steady: σ_yy L = {syy:.3} N vs F_n {fnn:.3} N; σ_yx L = {syx:.3}, σ_xy L = {sxy:.3} vs F_s {fs:.3} N; h_σ = {:.4} mm", h_s * 1e3);
+    eprintln!(
+        "steady: σ_yy L = {syy:.3} N vs F_n {fnn:.3} N; σ_yx L = {syx:.3}, σ_xy L = {sxy:.3} vs F_s {fs:.3} N; h_σ = {:.4} mm",
+        h_s * 1e3
+    );
     assert!(close(syy, fnn, 0.01), "σ_yy L {syy} vs F_n {fnn}");
     let d = 1e-3;
     assert!(close(syx.abs(), fs, 0.5 * d / h_s), "σ_yx L {syx} vs F_s {fs} (h_σ {h_s} m)");

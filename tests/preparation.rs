@@ -9,7 +9,13 @@ use polydem::shear::*;
 
 fn loose(n: usize, w: f64, h: f64, aspect: f64, orientation: Orientation, seed: u64) -> LooseParams {
     LooseParams {
-        tessellation: TessellationParams { n_grains: n, width_d: w, height_d: h, seed, ..TessellationParams::default() },
+        tessellation: TessellationParams {
+            n_grains: n,
+            width_d: w,
+            height_d: h,
+            seed,
+            ..TessellationParams::default()
+        },
         aspect,
         orientation,
         spread: None,

@@ -61,7 +61,12 @@ fn tangential_spring_is_objective_under_rigid_rotation() {
     }
     let f0 = the_contact(&mut sim);
     let kt = Material::default().tangential_stiffness;
-    eprintln!("at rest: f_n = {:.4} N, f_t = {:.4} N (k_t · 0.5 δ₀ = {:.4} N)", f0.normal, f0.tangential, kt * 0.5 * d0);
+    eprintln!(
+        "at rest: f_n = {:.4} N, f_t = {:.4} N (k_t · 0.5 δ₀ = {:.4} N)",
+        f0.normal,
+        f0.tangential,
+        kt * 0.5 * d0
+    );
     assert!(f0.tangential.abs() > 0.3 * kt * 0.5 * d0, "the spring must be loaded: {}", f0.tangential);
     assert!(!f0.sliding);
     // 3. Rigid rotation by 90° about the centre.
@@ -84,7 +89,10 @@ fn tangential_spring_is_objective_under_rigid_rotation() {
         worst.1 = worst.1.max((f.normal - f0.normal).abs() / f0.normal.abs());
         worst.2 = worst.2.max((f.vector - turned).length() / f0.vector.length());
     }
-    eprintln!("over 90°: worst relative change f_t {:.2e}, f_n {:.2e}, force vector vs rotated {:.2e}", worst.0, worst.1, worst.2);
+    eprintln!(
+        "over 90°: worst relative change f_t {:.2e}, f_n {:.2e}, force vector vs rotated {:.2e}",
+        worst.0, worst.1, worst.2
+    );
     assert!(worst.0 < 1e-3, "tangential force changed by {:.2e}", worst.0);
     assert!(worst.1 < 1e-3, "normal force changed by {:.2e}", worst.1);
     assert!(worst.2 < 1e-3, "force vector did not turn with the pair: {:.2e}", worst.2);
@@ -95,11 +103,8 @@ fn tangential_spring_is_objective_under_rigid_rotation() {
 /// Returns (restitution of the centroid velocities along x, contact duration in t_c,
 /// peak overlap depth δ = a/|S| in m).
 fn lightest_collision(packing: &Packing, steps_per_tc: f64, tip: bool) -> (f64, f64, f64) {
-    let lightest = packing
-        .grains
-        .iter()
-        .min_by(|p, q| polygon_area(&p.vertices).total_cmp(&polygon_area(&q.vertices)))
-        .unwrap();
+    let lightest =
+        packing.grains.iter().min_by(|p, q| polygon_area(&p.vertices).total_cmp(&polygon_area(&q.vertices))).unwrap();
     // Centred, and turned so that its long axis is along y (`tip` false: the pair meets
     // side to side, the partner is the grain turned by 180°; a Voronoi sliver approached
     // along a slanted length would slide past its image) or along x (`tip`: the partner is
@@ -165,7 +170,10 @@ fn lightest_grain_collision_is_converged_at_the_default_time_step() {
     for tip in [false, true] {
         let name = if tip { "tip to tip" } else { "side to side" };
         let reference = lightest_collision(&packing, 200.0, tip);
-        eprintln!("{name}, t_c/200: e = {:.5}, duration = {:.5} t_c, peak δ = {:.5e} m", reference.0, reference.1, reference.2);
+        eprintln!(
+            "{name}, t_c/200: e = {:.5}, duration = {:.5} t_c, peak δ = {:.5e} m",
+            reference.0, reference.1, reference.2
+        );
         for steps in [25.0, 50.0, 100.0] {
             let (e, dur, peak) = lightest_collision(&packing, steps, tip);
             eprintln!(
