@@ -131,7 +131,7 @@ def table(runs, out):
         ("window γ", None),
         ("F_s/F_n", "friction"),
         ("e", "void_ratio"),
-        ("z", "coordination"),
+        ("C_m", "coordination"),  # z without rattlers in runs made before C_m = tr F became the column
         ("θ_F (°)", "theta_fabric"),
         ("θ_I (°)", "theta_inertia"),
         ("θ_σ (°)", "theta_stress"),
