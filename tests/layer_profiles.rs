@@ -1,15 +1,17 @@
 //! Per-layer profiles: the strip area and the layer statistics against closed forms, and on
 //! a steady sheared cell the kinematic relation mean spin = half the vorticity,
-//! `ω̄ = −½ ∂v̄_x/∂y`, layer by layer in the interior. Measured in the 200-grain, 7 d high
-//! cell (v = 1.6 m/s, γ 0.5–1.5, 7 layers): layer 1 ω̄ ≈ 0 against −½ ∂v̄/∂y = 37 ± 16 rad/s,
-//! layer 2 (the band) 36 against 192 ± 14 rad/s: the relation does not hold in a band about
-//! one grain wide, where grains slide past each other more than they roll. That test is
-//! kept, ignored, for a cell of the paper's height (`cargo test --release -- --ignored`).
+//! `ω̄ = −½ ∂v̄_x/∂y`, layer by layer, in a cell of the paper's height (30 d). In the 200-grain
+//! test cell of 10 d (7 d between the wall layers' centroid lines; v = 1.6 m/s, γ 0.5–1.5,
+//! 7 layers) it does not hold: layer 1 ω̄ ≈ 0 against −½ ∂v̄/∂y = 37 ± 16 rad/s, layer 2 (the
+//! band) 36 against 192 ± 14 rad/s; there the band is about one grain wide and the grains
+//! slide past each other more than they roll.
 
 use polydem::measure::Tensor2;
 use polydem::measure::layers::{LayerGrain, layer_profiles, strip_area};
 use polydem::measure::localisation::Layers;
 use polydem::prelude::*;
+use polydem::sample::*;
+use polydem::shear::layers::LayerSeries;
 use polydem::shear::*;
 
 #[test]
@@ -53,56 +55,56 @@ fn layer_statistics_of_a_constructed_state() {
 }
 
 #[test]
-#[ignore = "fails in this 7 d cell: band-centre spin is 0.19 of half the vorticity (grains slide across a band ~1 d wide); to be run on a cell of the paper's height"]
-fn mean_spin_is_half_the_vorticity_in_the_interior_of_a_sheared_cell() {
-    // 200 grains, 20 × 10 d, v = 1.6 m/s to γ = 1.5, profiles averaged over γ ≥ 0.5, in 7
-    // layers (the cell is ≈ 7 d high between the wall layers' centroid lines: layers about one
-    // diameter thick, so that the centroid velocities resolve the gradient a grain feels;
-    // with 20 layers of d/3 the band's gradient is sharper than a grain). For each layer
-    // with a neighbour on both sides, the time-mean spin ω̄_k is compared with
-    // −½ (v̄_{k+1} − v̄_{k−1})/(y_{k+1} − y_{k−1}); the error is three standard errors of the
-    // difference from 10 blocks of the window.
-    let packing = crate::common::shrunk_tessellation(200, 20.0, 10.0, 3, 0.9);
+fn mean_spin_is_half_the_vorticity_in_a_cell_of_the_papers_height() {
+    // 300 grains compressed in a 10 × 30 d box (seed 5), sheared at v = 1.6 m/s to γ = 1.5,
+    // profiles in 20 layers (≈ 1.35 d each) averaged over γ ≥ 0.5. For each layer with a
+    // neighbour on both sides, ω̄_k + ½ (v̄_{k+1} − v̄_{k−1})/(y_{k+1} − y_{k−1}) must vanish
+    // within three standard errors (10 blocks of the window).
+    let cp = CompressParams { threads: 1, ..CompressParams::default() };
+    let lp = LooseParams {
+        tessellation: TessellationParams {
+            n_grains: 300,
+            width_d: 10.0,
+            height_d: 30.0,
+            seed: 5,
+            ..Default::default()
+        },
+        aspect: 1.0,
+        orientation: Orientation::Iso,
+        spread: None,
+    };
+    let packing = generate(&lp, &cp).expect("compression").packing;
     let cfg = ShearConfig {
         velocity: 1.6,
         strain: 1.5,
         steady_from: 0.5,
-        every: 200,
+        every: 500,
         threads: 1,
-        layers: 7,
+        layers: 20,
         ..ShearConfig::default()
     };
-    let dir = std::env::temp_dir().join(format!("polydem-layers-test-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("polydem-spin-test-{}", std::process::id()));
     let o = run_shear(&cfg, &packing, &dir, false).expect("run");
     assert!(dir.join("layers.csv").exists());
-    let window: Vec<&(f64, polydem::shear::layers::LayerSeries)> = o.layers.iter().filter(|(g, _)| *g >= 0.5).collect();
+    let window: Vec<&(f64, LayerSeries)> = o.layers.iter().filter(|(g, _)| *g >= 0.5).collect();
     let n = window[0].1.samples.len();
     let blocks = 10;
     let size = window.len() / blocks;
-    // Per block: spin − (−½ dv/dy) per layer.
-    let diff = |b: usize, k: usize| -> f64 {
-        let rows = &window[b * size..(b + 1) * size];
-        let mean = |f: &dyn Fn(&polydem::shear::layers::LayerSeries) -> f64| {
-            rows.iter().map(|r| f(&r.1)).sum::<f64>() / rows.len() as f64
-        };
-        let w = mean(&|s| s.samples[k].spin);
-        let dv = mean(&|s| (s.samples[k + 1].v_x - s.samples[k - 1].v_x) / (s.y[k + 1] - s.y[k - 1]));
-        w + 0.5 * dv
-    };
+    let half_vorticity =
+        |s: &LayerSeries, k: usize| -0.5 * (s.samples[k + 1].v_x - s.samples[k - 1].v_x) / (s.y[k + 1] - s.y[k - 1]);
     let mut worst = 0.0f64;
     for k in 1..n - 1 {
-        let d: Vec<f64> = (0..blocks).map(|b| diff(b, k)).collect();
+        let block = |b: usize, f: &dyn Fn(&LayerSeries) -> f64| {
+            let rows = &window[b * size..(b + 1) * size];
+            rows.iter().map(|r| f(&r.1)).sum::<f64>() / rows.len() as f64
+        };
+        let d: Vec<f64> = (0..blocks).map(|b| block(b, &|s| s.samples[k].spin - half_vorticity(s, k))).collect();
         let m = d.iter().sum::<f64>() / blocks as f64;
         let se = (d.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (blocks * (blocks - 1)) as f64).sqrt();
-        let rows = &window[..blocks * size];
-        let vort = rows
-            .iter()
-            .map(|r| -0.5 * (r.1.samples[k + 1].v_x - r.1.samples[k - 1].v_x) / (r.1.y[k + 1] - r.1.y[k - 1]))
-            .sum::<f64>()
-            / rows.len() as f64;
-        eprintln!("layer {k}: ω̄ + ½ ∂v̄/∂y = {m:+.2} ± {se:.2} rad/s (−½ ∂v̄/∂y = {vort:+.2} rad/s)");
-        worst = worst.max(m.abs() / (3.0 * se).max(1e-12));
+        let vort = (0..blocks).map(|b| block(b, &|s| half_vorticity(s, k))).sum::<f64>() / blocks as f64;
+        eprintln!("layer {k:2}: ω̄ − (−½ ∂v̄/∂y) = {m:+7.2} ± {se:5.2} rad/s (−½ ∂v̄/∂y = {vort:+7.2} rad/s)");
+        worst = worst.max(m.abs() / se.max(1e-12));
         assert!(m.abs() <= 3.0 * se, "layer {k}: spin differs from half the vorticity by {m} ± {se} rad/s");
     }
-    eprintln!("largest |difference| / (3 standard errors) = {worst:.2}");
+    eprintln!("largest |difference| / standard error = {worst:.2}");
 }
