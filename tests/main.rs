@@ -11,10 +11,14 @@ mod engine;
 mod friction;
 mod geometry;
 mod invariance;
+mod layer_profiles;
 mod micro;
+mod paper_measures;
 mod periodic;
+mod preparation;
 #[cfg(feature = "rerun")]
 mod record;
+mod referee;
 mod sample;
 mod schedule;
 mod shear;
