@@ -246,10 +246,12 @@ proptest! {
         let reference = overlap_convex(&a, &b, 0.0);
         if let Discovery::TwoCrossings(t, clearance) = discover(&a, &b_home, shift) {
             prop_assert!(clearance >= 0.0);
-            let o = overlap_from_crossings(&a, &b_home, shift, &t, 0.0);
+            let o = overlap_from_crossings(&a, &b_home, shift, &t, 0.0, true);
             prop_assert!(reference.is_some_and(|r| r.kind == OverlapKind::Crossing), "two crossings but clip says {reference:?}");
             if let Some(o) = o {
                 prop_assert!(same_overlap(reference, Some(o), 1.0).is_ok(), "{}", same_overlap(reference, Some(o), 1.0).unwrap_err());
+                let r = reference.unwrap();
+                prop_assert!((r.penetration - o.penetration).abs() <= 1e-12, "penetration {} vs {}", r.penetration, o.penetration);
             }
         }
     }
