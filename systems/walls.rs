@@ -8,6 +8,19 @@ use bevy_ecs::prelude::*;
 
 use crate::prelude::*;
 
+/// A wall's predictor: prescribed axes take their velocity, the wall is displaced by `v Δt`.
+#[inline]
+pub fn advance_wall(w: &mut Wall, dt: f64) {
+    if let AxisControl::Velocity(v) = w.x {
+        w.velocity.x = v;
+    }
+    if let AxisControl::Velocity(v) = w.y {
+        w.velocity.y = v;
+    }
+    let d = w.velocity * dt;
+    w.displacement += d;
+}
+
 /// Move walls and their members by `v Δt`; members get the wall's velocity and ω = 0.
 pub fn wall_predict(
     clock: Res<Clock>,
@@ -16,14 +29,7 @@ pub fn wall_predict(
 ) {
     let dt = clock.dt;
     for mut w in &mut walls {
-        if let AxisControl::Velocity(v) = w.x {
-            w.velocity.x = v;
-        }
-        if let AxisControl::Velocity(v) = w.y {
-            w.velocity.y = v;
-        }
-        let d = w.velocity * dt;
-        w.displacement += d;
+        advance_wall(&mut w, dt);
     }
     for (m, mut x, mut v, mut om) in &mut members {
         if let Ok(w) = walls.get(m.0) {

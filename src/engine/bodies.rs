@@ -13,6 +13,8 @@ use glam::DVec2;
 
 use crate::components::*;
 use crate::params::IntegratorKind;
+use crate::systems::integrate::gear;
+use crate::systems::walls::advance_wall;
 
 /// No wall: the grain is free.
 pub const FREE: u32 = u32::MAX;
@@ -70,16 +72,16 @@ pub struct WallState {
 /// All walls.
 pub type Walls = Vec<WallState>;
 
-/// Gear predictor (`systems/integrate/gear.rs`, same operations).
+/// Gear predictor (`systems/integrate/gear.rs`, the same functions).
 #[inline]
 pub fn gear_predict(b: &mut Body, dt: f64) {
     let mut r = [b.x, b.v * dt, b.lin[0], b.lin[1], b.lin[2], b.lin[3]];
-    predict(&mut r);
+    gear::predict(&mut r);
     b.x = r[0];
     b.v = r[1] / dt;
     b.lin = [r[2], r[3], r[4], r[5]];
     let mut q = [b.angle, b.w * dt, b.ang[0], b.ang[1], b.ang[2], b.ang[3]];
-    predict(&mut q);
+    gear::predict(&mut q);
     b.angle = q[0];
     b.w = q[1] / dt;
     b.ang = [q[2], q[3], q[4], q[5]];
@@ -88,33 +90,19 @@ pub fn gear_predict(b: &mut Body, dt: f64) {
 /// Gear corrector with this step's force and torque.
 #[inline]
 pub fn gear_correct(b: &mut Body, dt: f64) {
-    use crate::systems::integrate::gear::GEAR_CORRECTOR as C;
     let half_dt2 = 0.5 * dt * dt;
     let mut r = [b.x, b.v * dt, b.lin[0], b.lin[1], b.lin[2], b.lin[3]];
     let delta = b.force / b.mass * half_dt2 - r[2];
-    for (rk, c) in r.iter_mut().zip(C) {
-        *rk += delta * c;
-    }
+    gear::correct(&mut r, delta);
     b.x = r[0];
     b.v = r[1] / dt;
     b.lin = [r[2], r[3], r[4], r[5]];
     let mut q = [b.angle, b.w * dt, b.ang[0], b.ang[1], b.ang[2], b.ang[3]];
     let delta = b.torque / b.inertia * half_dt2 - q[2];
-    for (qk, c) in q.iter_mut().zip(C) {
-        *qk += delta * c;
-    }
+    gear::correct(&mut q, delta);
     b.angle = q[0];
     b.w = q[1] / dt;
     b.ang = [q[2], q[3], q[4], q[5]];
-}
-
-#[inline]
-fn predict<T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T>>(r: &mut [T; 6]) {
-    r[0] = r[0] + r[1] + r[2] + r[3] + r[4] + r[5];
-    r[1] = r[1] + r[2] * 2.0 + r[3] * 3.0 + r[4] * 4.0 + r[5] * 5.0;
-    r[2] = r[2] + r[3] * 3.0 + r[4] * 6.0 + r[5] * 10.0;
-    r[3] = r[3] + r[4] * 4.0 + r[5] * 10.0;
-    r[4] = r[4] + r[5] * 5.0;
 }
 
 /// Velocity-Verlet first half-kick and drift with the previous step's force.
@@ -155,15 +143,7 @@ pub fn correct_free(b: &mut Body, kind: IntegratorKind, dt: f64) {
 /// velocity, every wall is displaced by `v Δt`.
 pub fn walls_predict(walls: &mut Walls, dt: f64) {
     for w in walls.iter_mut() {
-        let w = &mut w.wall;
-        if let AxisControl::Velocity(v) = w.x {
-            w.velocity.x = v;
-        }
-        if let AxisControl::Velocity(v) = w.y {
-            w.velocity.y = v;
-        }
-        let d = w.velocity * dt;
-        w.displacement += d;
+        advance_wall(&mut w.wall, dt);
     }
 }
 

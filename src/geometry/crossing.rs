@@ -221,7 +221,6 @@ pub fn overlap_from_crossings(
     area_floor: f64,
     extent: bool,
 ) -> Option<Overlap> {
-    let (na, nb) = (a.len(), b.len());
     let x_in = crossing_point(a, t.a_in as usize, b, t.b_in as usize, shift)?;
     let x_out = crossing_point(a, t.a_out as usize, b, t.b_out as usize, shift)?;
     let o = x_in;
@@ -234,27 +233,12 @@ pub fn overlap_from_crossings(
         c += (prev + q) * w;
         prev = q;
     };
-    // a's vertices inside b: a_in+1 ..= a_out (none when both crossings share a's edge).
-    if t.a_in != t.a_out {
-        let mut k = next(t.a_in as usize, na);
-        loop {
-            add(a[k]);
-            if k == t.a_out as usize {
-                break;
-            }
-            k = next(k, na);
-        }
+    for v in a_run(a, t) {
+        add(v);
     }
     add(x_out);
-    if t.b_in != t.b_out {
-        let mut k = next(t.b_out as usize, nb);
-        loop {
-            add(b[k] + shift);
-            if k == t.b_in as usize {
-                break;
-            }
-            k = next(k, nb);
-        }
+    for v in b_run(b, shift, t) {
+        add(v);
     }
     add(x_in);
     let area = 0.5 * a2;
@@ -272,9 +256,33 @@ pub fn overlap_from_crossings(
     Some(Overlap { area, centroid, chord, p1: x_out, p2: x_in, normal, penetration, kind: OverlapKind::Crossing })
 }
 
+/// The vertices of `p` from `after + 1` to `last` (cyclic), none when `after == last`.
+fn cyclic_run(p: &[DVec2], after: u8, last: u8) -> impl Iterator<Item = DVec2> + '_ {
+    let n = p.len();
+    let mut k = after as usize;
+    let mut done = after == last;
+    std::iter::from_fn(move || {
+        if done {
+            return None;
+        }
+        k = next(k, n);
+        done = k == last as usize;
+        Some(p[k])
+    })
+}
+
+/// `a`'s vertices inside `b`: `a_in + 1 ..= a_out` (none when both crossings share an edge).
+fn a_run<'a>(a: &'a [DVec2], t: &Crossings) -> impl Iterator<Item = DVec2> + 'a {
+    cyclic_run(a, t.a_in, t.a_out)
+}
+
+/// `b`'s vertices inside `a`, shifted: `b_out + 1 ..= b_in`.
+fn b_run<'b>(b: &'b [DVec2], shift: DVec2, t: &Crossings) -> impl Iterator<Item = DVec2> + 'b {
+    cyclic_run(b, t.b_out, t.b_in).map(move |v| v + shift)
+}
+
 /// Width of the overlap polygon along `normal`, m.
 fn extent_along(a: &[DVec2], b: &[DVec2], shift: DVec2, t: &Crossings, x_in: DVec2, x_out: DVec2, normal: DVec2) -> f64 {
-    let (na, nb) = (a.len(), b.len());
     // Extent along the normal: the crossings and the vertices between them.
     let (mut lo, mut hi) = (x_in.dot(normal).min(x_out.dot(normal)), x_in.dot(normal).max(x_out.dot(normal)));
     let mut extend = |v: DVec2| {
@@ -282,25 +290,8 @@ fn extent_along(a: &[DVec2], b: &[DVec2], shift: DVec2, t: &Crossings, x_in: DVe
         lo = lo.min(s);
         hi = hi.max(s);
     };
-    if t.a_in != t.a_out {
-        let mut k = next(t.a_in as usize, na);
-        loop {
-            extend(a[k]);
-            if k == t.a_out as usize {
-                break;
-            }
-            k = next(k, na);
-        }
-    }
-    if t.b_in != t.b_out {
-        let mut k = next(t.b_out as usize, nb);
-        loop {
-            extend(b[k] + shift);
-            if k == t.b_in as usize {
-                break;
-            }
-            k = next(k, nb);
-        }
+    for v in a_run(a, t).chain(b_run(b, shift, t)) {
+        extend(v);
     }
     (hi - lo).max(0.0)
 }

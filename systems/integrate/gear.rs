@@ -12,7 +12,7 @@ pub const GEAR_CORRECTOR: [f64; 6] = [3.0 / 16.0, 251.0 / 360.0, 1.0, 11.0 / 18.
 
 /// Taylor predictor on six scaled values (Pascal's triangle).
 #[inline]
-fn predict<T: Copy + Add<Output = T> + Mul<f64, Output = T>>(r: &mut [T; 6]) {
+pub fn predict<T: Copy + Add<Output = T> + Mul<f64, Output = T>>(r: &mut [T; 6]) {
     r[0] = r[0] + r[1] + r[2] + r[3] + r[4] + r[5];
     r[1] = r[1] + r[2] * 2.0 + r[3] * 3.0 + r[4] * 4.0 + r[5] * 5.0;
     r[2] = r[2] + r[3] * 3.0 + r[4] * 6.0 + r[5] * 10.0;
@@ -22,7 +22,7 @@ fn predict<T: Copy + Add<Output = T> + Mul<f64, Output = T>>(r: &mut [T; 6]) {
 
 /// Corrector: `Δ = a Δt²/2 − r₂ᵖ`, `r_k += c_k Δ`.
 #[inline]
-fn correct<T: Copy + Add<Output = T> + Mul<f64, Output = T>>(r: &mut [T; 6], delta: T) {
+pub fn correct<T: Copy + Add<Output = T> + Mul<f64, Output = T>>(r: &mut [T; 6], delta: T) {
     for (rk, c) in r.iter_mut().zip(GEAR_CORRECTOR) {
         *rk = *rk + delta * c;
     }
