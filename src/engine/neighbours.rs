@@ -15,6 +15,7 @@ use glam::DVec2;
 
 use super::bodies::{Body, FREE};
 use crate::params::PeriodicX;
+use crate::systems::detection::broad_phase::CellBins;
 pub use crate::systems::detection::broad_phase::LARGE_RADIUS_FACTOR;
 
 /// One listed pair of grain slots.
@@ -138,32 +139,9 @@ pub fn build_list(
             };
             let ncell = nx * ny;
             let s = scratch;
-            s.start.clear();
-            s.start.resize(ncell + 1, 0);
-            s.cell_of.clear();
-            s.cell_of.resize(n, u32::MAX);
-            for (k, b) in bodies.iter().enumerate() {
-                if b.radius <= limit {
-                    let c = cell(b.x);
-                    s.cell_of[k] = c as u32;
-                    s.start[c + 1] += 1;
-                }
-            }
-            for c in 0..ncell {
-                s.start[c + 1] += s.start[c];
-            }
-            s.items.clear();
-            s.items.resize(small, 0);
-            s.fill.clear();
-            s.fill.extend_from_slice(&s.start);
-            let fill = &mut s.fill;
-            for k in 0..n {
-                let c = s.cell_of[k];
-                if c != u32::MAX {
-                    s.items[fill[c as usize] as usize] = k as u32;
-                    fill[c as usize] += 1;
-                }
-            }
+            let cells = bodies.iter().map(|b| (b.radius <= limit).then(|| cell(b.x)));
+            let bins = CellBins { cell_of: &mut s.cell_of, start: &mut s.start, items: &mut s.items, fill: &mut s.fill };
+            bins.sort(cells, n, ncell);
             let range = |c: usize| s.start[c] as usize..s.start[c + 1] as usize;
             // Half stencil: the cell itself (later items only) and four forward neighbours.
             const FORWARD: [(i64, i64); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];

@@ -58,6 +58,50 @@ fn push_pair(out: &mut Vec<CandidatePair>, t: &GrainTable, a: usize, b: usize, s
     }
 }
 
+/// The buffers of a counting sort of grains by cell: after [`CellBins::sort`], the grains of
+/// cell `c` are `items[start[c]..start[c + 1]]` in slot order and `cell_of[k]` is grain `k`'s
+/// cell (`u32::MAX`: not binned).
+pub struct CellBins<'a> {
+    /// Cell of each grain.
+    pub cell_of: &'a mut Vec<u32>,
+    /// Start of each cell's run in `items` (one more entry than cells).
+    pub start: &'a mut Vec<u32>,
+    /// Grain slots by cell.
+    pub items: &'a mut Vec<u32>,
+    /// Scratch.
+    pub fill: &'a mut Vec<u32>,
+}
+
+impl CellBins<'_> {
+    /// Bin `n` grains into `ncell` cells; `cells` gives each grain's cell or `None`.
+    pub fn sort(self, cells: impl Iterator<Item = Option<usize>>, n: usize, ncell: usize) {
+        self.start.clear();
+        self.start.resize(ncell + 1, 0);
+        self.cell_of.clear();
+        self.cell_of.resize(n, u32::MAX);
+        for (k, c) in cells.enumerate() {
+            if let Some(c) = c {
+                self.cell_of[k] = c as u32;
+                self.start[c + 1] += 1;
+            }
+        }
+        for c in 0..ncell {
+            self.start[c + 1] += self.start[c];
+        }
+        self.items.clear();
+        self.items.resize(self.start[ncell] as usize, 0);
+        self.fill.clear();
+        self.fill.extend_from_slice(self.start);
+        for k in 0..n {
+            let c = self.cell_of[k];
+            if c != u32::MAX {
+                self.items[self.fill[c as usize] as usize] = k as u32;
+                self.fill[c as usize] += 1;
+            }
+        }
+    }
+}
+
 /// The cell-list broad phase system.
 pub fn cell_list_broad_phase(
     table: Res<GrainTable>,
@@ -140,32 +184,14 @@ pub fn cell_list_broad_phase(
         };
         // Counting sort of small grains by cell.
         let ncell = nx * ny;
-        g.cell_start.clear();
-        g.cell_start.resize(ncell + 1, 0);
-        g.cell_of.clear();
-        g.cell_of.resize(n, u32::MAX);
-        for k in 0..n {
-            if t.radius[k] <= limit {
+        let cells = (0..n).map(|k| {
+            (t.radius[k] <= limit).then(|| {
                 let (cx, cy) = cell_index(t.position[k]);
-                let c = cy * nx + cx;
-                g.cell_of[k] = c as u32;
-                g.cell_start[c + 1] += 1;
-            }
-        }
-        for c in 0..ncell {
-            g.cell_start[c + 1] += g.cell_start[c];
-        }
-        g.items.clear();
-        g.items.resize(small_count, 0);
-        g.fill.clear();
-        g.fill.extend_from_slice(&g.cell_start);
-        for k in 0..n {
-            let c = g.cell_of[k];
-            if c != u32::MAX {
-                g.items[g.fill[c as usize] as usize] = k as u32;
-                g.fill[c as usize] += 1;
-            }
-        }
+                cy * nx + cx
+            })
+        });
+        let bins = CellBins { cell_of: &mut g.cell_of, start: &mut g.cell_start, items: &mut g.items, fill: &mut g.fill };
+        bins.sort(cells, n, ncell);
         // Pairs among small grains.
         for i in 0..n {
             let c = g.cell_of[i];
