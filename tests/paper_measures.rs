@@ -150,7 +150,7 @@ fn stress_over_the_inner_contact_surfaces_equals_the_wall_stress() {
     // the grains on the top wall itself still rings by a few % about F_n as the wall settles.
     // Steady shear (means over γ ≥ 0.2): σ_yy = F_n/L within 1 %, F_n the force of the grains
     // on the top wall (Rothenburg–Selvadurai over V = L h_σ; over the centroid lines' V = L h
-    // it would be h_σ/h ≈ 0.7 of it in this 10 d cell). A rough wall's shear load enters the
+    // it would be h_σ/h ≈ 0.7–0.85 of it in this 10 d cell). A rough wall's shear load enters the
     // free grains at other heights than its normal load (tips, interlocking), within about
     // half a diameter: σ_yx = F_s/L within d/(2 h_σ) (8 % in this 6 d high cell, 2 % at 30 d).
     let (o, _, width) = run();
