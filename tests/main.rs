@@ -9,6 +9,7 @@ mod conservation;
 mod determinism;
 mod engine;
 mod friction;
+mod fuzz_geometry;
 mod geometry;
 mod invariance;
 mod layer_profiles;
