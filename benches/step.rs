@@ -82,7 +82,7 @@ fn rate(mut make: impl FnMut() -> Simulation, warm: u64, steps: u64, chunk: u64,
                 let all: u64 = e.pair_outcomes.iter().sum();
                 let o: Vec<String> = e.pair_outcomes.iter().map(|n| format!("{:.1}%", 100.0 * *n as f64 / all as f64)).collect();
                 eprintln!(
-                    "phases (predict, list, pairs, gather+correct, sync): {}; {} pairs; outcomes (skipped, circles apart, clipped apart, contact detected, contained, contact from kept crossings): {}; {} list builds",
+                    "phases (predict, list, pairs, gather+correct, write ECS, read ECS): {}; {} pairs; outcomes (skipped, circles apart, clipped apart, contact detected, contained, contact from kept crossings): {}; {} list builds",
                     share.join(" "),
                     e.pair_count(),
                     o.join(" "),
@@ -152,6 +152,10 @@ fn main() {
             let (e, _) = rate(|| shear(threads, Pipeline::Auto, false), 500, 6000, 6000, repeats);
             let (r, _) = reference(|| rate(|| shear(threads, Pipeline::Reference, false), 500, 1000, 1000, repeats));
             row("shear, no sampling", threads, e, r);
+            if std::env::var("SYNC_ONLY").is_ok() {
+                let (e, _) = rate(|| shear(threads, Pipeline::Auto, false), 500, 6000, 80, repeats);
+                row("shear, run(80) calls, no sampling", threads, e, f64::NAN);
+            }
         }
     }
     if parts.contains("sweep") {

@@ -73,8 +73,8 @@ pub struct Engine {
     /// Neighbour-list builds so far.
     pub rebuilds: u64,
     /// Wall-clock seconds spent so far in each phase of the step: predict and place,
-    /// list builds, pairs (detection and law), gather and correct, synchronisation.
-    pub phase_seconds: [f64; 5],
+    /// list builds, pairs (detection and law), gather and correct, writing the ECS, reading it.
+    pub phase_seconds: [f64; 6],
     /// Pair detections so far by outcome ([`PairOutcome`]): skipped, circles apart, clipped
     /// apart, contact (detected), contact without contact line, contact from kept crossings.
     pub pair_outcomes: [u64; 6],
@@ -152,8 +152,10 @@ impl Engine {
     /// One time step on `world`.
     pub fn step(&mut self, world: &mut World) {
         if self.pull_next || !self.ready {
+            let mut read = PhaseClock::start();
             self.pull(world);
             self.pull_next = false;
+            read.lap(&mut self.phase_seconds[5]);
         }
         let clock = *world.resource::<Clock>();
         let dt = self.dt;
