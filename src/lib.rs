@@ -33,6 +33,7 @@ pub mod schedule;
 pub mod shear;
 pub mod simulation;
 pub mod spawn;
+pub mod state;
 pub mod tables;
 
 #[path = "../systems/mod.rs"]

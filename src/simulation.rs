@@ -175,6 +175,12 @@ impl SimulationBuilder {
         self
     }
 
+    /// Make the next automatic grain id at least `n` (after grains were spawned directly).
+    pub fn reserve_ids(&mut self, n: u32) -> &mut Self {
+        self.next_id = self.next_id.max(n);
+        self
+    }
+
     /// Spawn a grain; returns its entity. Its id is `spec.id` or the next free one.
     pub fn spawn_grain(&mut self, spec: GrainSpec) -> Entity {
         let id = spec.id.unwrap_or(self.next_id);

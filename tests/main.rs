@@ -24,3 +24,4 @@ mod sample;
 mod schedule;
 mod shear;
 mod shear_cli;
+mod state;

@@ -65,7 +65,7 @@ pub struct WallState {
     pub entity: Entity,
     /// Its component (control, mass, velocity, displacement, force).
     pub wall: Wall,
-    /// Slots of its member grains, in slot order.
+    /// Slots of its member grains, in id order.
     pub members: Vec<u32>,
 }
 
@@ -155,7 +155,7 @@ pub fn member_predict(b: &mut Body, wall: &Wall, dt: f64) {
     b.w = 0.0;
 }
 
-/// Walls' force sums (member order) and their equations of motion on free axes.
+/// Walls' force sums (members in id order) and their equations of motion on free axes.
 pub fn walls_correct(walls: &mut Walls, bodies: &[Body], dt: f64) {
     for w in walls.iter_mut() {
         let mut f = DVec2::ZERO;

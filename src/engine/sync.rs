@@ -134,6 +134,10 @@ impl Engine {
                 material: mat.0,
             });
         }
+        // Wall force sums run over the members in id order, whatever the entity order.
+        for w in &mut self.walls {
+            w.members.sort_by_key(|&s| self.ids[s as usize]);
+        }
         self.vertices.resize(self.body_vertices.len(), DVec2::ZERO);
         let same = self.ready && old_entities == self.entities && old_shapes == self.shapes;
         let period = self.periodic.map_or(0.0, |p| p.width);
