@@ -48,7 +48,8 @@ fn lattice(n: usize) -> (usize, usize) {
 }
 
 fn shear(threads: usize, pipeline: Pipeline, measure: bool) -> Simulation {
-    let packing = Packing::read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/packing-iso-1500-s1.json")).expect("packing");
+    let packing =
+        Packing::read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/packing-iso-1500-s1.json")).expect("packing");
     let cfg = ShearConfig { threads, ..ShearConfig::default() };
     let mut c = build_shear_cell_with(&cfg, &packing, pipeline).expect("cell");
     let v = cfg.velocity;
@@ -80,7 +81,8 @@ fn rate(mut make: impl FnMut() -> Simulation, warm: u64, steps: u64, chunk: u64,
                 let total: f64 = e.phase_seconds.iter().sum();
                 let share: Vec<String> = e.phase_seconds.iter().map(|t| format!("{:.0}%", 100.0 * t / total)).collect();
                 let all: u64 = e.pair_outcomes.iter().sum();
-                let o: Vec<String> = e.pair_outcomes.iter().map(|n| format!("{:.1}%", 100.0 * *n as f64 / all as f64)).collect();
+                let o: Vec<String> =
+                    e.pair_outcomes.iter().map(|n| format!("{:.1}%", 100.0 * *n as f64 / all as f64)).collect();
                 eprintln!(
                     "phases (predict, list, pairs, gather+correct, write ECS, read ECS): {}; {} pairs; outcomes (skipped, circles apart, clipped apart, contact detected, contained, contact from kept crossings): {}; {} list builds",
                     share.join(" "),
@@ -125,7 +127,8 @@ fn main() {
     if let Some(k) = args.iter().position(|a| a == "--profile-shear") {
         let steps: u64 = args[k + 1].parse().unwrap();
         let threads: usize = args[k + 2].parse().unwrap();
-        let pipeline = if args.get(k + 3).is_some_and(|a| a == "reference") { Pipeline::Reference } else { Pipeline::Auto };
+        let pipeline =
+            if args.get(k + 3).is_some_and(|a| a == "reference") { Pipeline::Reference } else { Pipeline::Auto };
         let (r, _) = rate(|| shear(threads, pipeline, true), 0, steps, 80, 1);
         println!("{r:.4e} particle-steps/s");
         return;

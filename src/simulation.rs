@@ -162,7 +162,8 @@ impl SimulationBuilder {
         let steps = step_plugin_types();
         let ids: Vec<TypeId> = plugins.iter().map(|p| (**p).type_id()).collect();
         let all_steps = steps.iter().all(|t| ids.iter().filter(|i| *i == t).count() == 1);
-        let others_sync = plugins.iter().filter(|p| !steps.contains(&(***p).type_id())).all(|p| p.runs_at_sync_points());
+        let others_sync =
+            plugins.iter().filter(|p| !steps.contains(&(***p).type_id())).all(|p| p.runs_at_sync_points());
         let law_default = self.world.get_resource::<crate::laws::ContactLaw>().is_none_or(|l| {
             (l.normal.name(), l.tangential.name(), l.damping.name()) == ("area", "coulomb_spring", "viscous")
         });

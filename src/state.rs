@@ -325,7 +325,9 @@ impl SimState {
             if let Some(w) = g.wall {
                 members
                     .get_mut(w as usize)
-                    .ok_or_else(|| StateError::Reference(format!("grain {} names wall {w} of {}", g.id, self.walls.len())))?
+                    .ok_or_else(|| {
+                        StateError::Reference(format!("grain {} names wall {w} of {}", g.id, self.walls.len()))
+                    })?
                     .push(e);
             }
         }
@@ -346,7 +348,16 @@ impl SimState {
             let (Some(&i), Some(&j)) = (entity_of.get(&c.id_i), entity_of.get(&c.id_j)) else {
                 return Err(StateError::Reference(format!("contact {}–{} names a missing grain", c.id_i, c.id_j)));
             };
-            let pair = ContactPair { i, j, slot_i: 0, slot_j: 0, shift: DVec2::ZERO, id_i: c.id_i, id_j: c.id_j, seen_step: 0 };
+            let pair = ContactPair {
+                i,
+                j,
+                slot_i: 0,
+                slot_j: 0,
+                shift: DVec2::ZERO,
+                id_i: c.id_i,
+                id_j: c.id_j,
+                seen_step: 0,
+            };
             let e = bld
                 .world
                 .spawn((Contact, pair, ContactGeometry::default(), TangentialSpring(f(c.xi)), ContactForce::default()))

@@ -86,7 +86,12 @@ fn copy_state(from: &mut ShearCell, to: &mut ShearCell) {
 /// Largest force difference / largest force, and the same for torques (scaled by d).
 fn force_difference(a: &mut ShearCell, b: &mut ShearCell) -> (f64, f64, f64) {
     let read = |c: &mut ShearCell| -> HashMap<u32, (DVec2, f64)> {
-        c.sim.world.query::<(&ParticleId, &Force, &Torque)>().iter(&c.sim.world).map(|(i, f, t)| (i.0, (f.0, t.0))).collect()
+        c.sim
+            .world
+            .query::<(&ParticleId, &Force, &Torque)>()
+            .iter(&c.sim.world)
+            .map(|(i, f, t)| (i.0, (f.0, t.0)))
+            .collect()
     };
     let (fa, fb) = (read(a), read(b));
     let f_max = fa.values().map(|(f, _)| f.length()).fold(0.0, f64::max);
@@ -119,13 +124,8 @@ fn engine_gives_the_reference_forces_on_the_dense_and_the_sheared_packing() {
     reference.sim.run(3000);
     copy_state(&mut reference, &mut fast);
     let sliding = reference.sim.world.query::<&ContactForce>().iter(&reference.sim.world).filter(|f| f.sliding).count();
-    let springs = reference
-        .sim
-        .world
-        .query::<&TangentialSpring>()
-        .iter(&reference.sim.world)
-        .filter(|s| s.0 != 0.0)
-        .count();
+    let springs =
+        reference.sim.world.query::<&TangentialSpring>().iter(&reference.sim.world).filter(|s| s.0 != 0.0).count();
     assert!(sliding > 0 && springs > 1000, "the sheared state must load springs: {springs} springs, {sliding} sliding");
     reference.sim.step();
     fast.sim.step();

@@ -7,8 +7,8 @@
 //! CI runs `POLYDEM_FUZZ_CASES` cases (default 3000); a long run outside CI:
 //! `POLYDEM_FUZZ_CASES=1000000 cargo test --release -- fuzz_geometry`.
 
-use crate::common::*;
 use crate::common::Rng;
+use crate::common::*;
 use polydem::prelude::*;
 use proptest::prelude::*;
 

@@ -140,7 +140,8 @@ pub fn build_list(
             let ncell = nx * ny;
             let s = scratch;
             let cells = bodies.iter().map(|b| (b.radius <= limit).then(|| cell(b.x)));
-            let bins = CellBins { cell_of: &mut s.cell_of, start: &mut s.start, items: &mut s.items, fill: &mut s.fill };
+            let bins =
+                CellBins { cell_of: &mut s.cell_of, start: &mut s.start, items: &mut s.items, fill: &mut s.fill };
             bins.sort(cells, n, ncell);
             let range = |c: usize| s.start[c] as usize..s.start[c + 1] as usize;
             // Half stencil: the cell itself (later items only) and four forward neighbours.

@@ -143,7 +143,11 @@ fn point_velocity(v: DVec2, w: f64, l: DVec2) -> DVec2 {
 /// Shift of `j` towards `i` in this step's wrapped frame, m.
 #[inline]
 pub fn current_shift(p: &Pair, bodies: &[Body], period: f64) -> f64 {
-    if period == 0.0 { p.shift0 } else { p.shift0 + (bodies[p.j as usize].image - bodies[p.i as usize].image) as f64 * period }
+    if period == 0.0 {
+        p.shift0
+    } else {
+        p.shift0 + (bodies[p.j as usize].image - bodies[p.i as usize].image) as f64 * period
+    }
 }
 
 /// What the detection of a pair did in a step (counted in [`Engine::pair_outcomes`](super::Engine::pair_outcomes)).
@@ -167,7 +171,15 @@ pub enum PairOutcome {
 /// Full detection of a pair: bounding circles, then the crossings if the boundaries cross
 /// twice (kept in the pair with their clearance as its budget), else the clip.
 #[inline]
-fn detect(p: &mut Pair, va: &[DVec2], vb: &[DVec2], shift: DVec2, bi: &Body, d: DVec2, extent: bool) -> Option<Overlap> {
+fn detect(
+    p: &mut Pair,
+    va: &[DVec2],
+    vb: &[DVec2],
+    shift: DVec2,
+    bi: &Body,
+    d: DVec2,
+    extent: bool,
+) -> Option<Overlap> {
     if d.length_squared() > p.reach * p.reach {
         return None;
     }

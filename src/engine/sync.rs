@@ -86,11 +86,7 @@ impl Engine {
         self.periodic = params.periodic_x;
         self.dt = world.resource::<Clock>().dt;
 
-        self.walls = q
-            .walls
-            .iter(world)
-            .map(|(e, w)| WallState { entity: e, wall: *w, members: Vec::new() })
-            .collect();
+        self.walls = q.walls.iter(world).map(|(e, w)| WallState { entity: e, wall: *w, members: Vec::new() }).collect();
         let (old_entities, old_shapes) = (std::mem::take(&mut self.entities), std::mem::take(&mut self.shapes));
         self.ids.clear();
         self.bodies.clear();
@@ -163,9 +159,8 @@ impl Engine {
         // Contacts: the entities say which pairs touch and hold their springs; they are
         // matched to the pairs once the step has a valid list.
         self.pending_contacts.clear();
-        self.pending_contacts.extend(
-            q.contacts_read.iter(world).map(|(e, p, xi)| (crate::tables::pair_key(p.id_i, p.id_j), e, xi.0)),
-        );
+        self.pending_contacts
+            .extend(q.contacts_read.iter(world).map(|(e, p, xi)| (crate::tables::pair_key(p.id_i, p.id_j), e, xi.0)));
         self.pending_contacts.sort_unstable_by_key(|c| c.0);
         self.contacts_pending = true;
         self.queries = Some(q);

@@ -95,7 +95,13 @@ fn classify(
 /// The one edge of `p` entered (`entering`) or left by the boundary crossing, found by
 /// Cyrus–Beck on the segment `p[s] → p[s+1]` against `q`: the edge of `q` with the largest
 /// entry (smallest exit) parameter.
-fn crossed_edge(d: &[[f64; MAX_CROSSING_VERTICES]; MAX_CROSSING_VERTICES], s: usize, e: usize, nq: usize, entering: bool) -> Option<usize> {
+fn crossed_edge(
+    d: &[[f64; MAX_CROSSING_VERTICES]; MAX_CROSSING_VERTICES],
+    s: usize,
+    e: usize,
+    nq: usize,
+    entering: bool,
+) -> Option<usize> {
     let mut best: Option<(usize, f64)> = None;
     for k in 0..nq {
         let (d0, d1) = (d[s][k], d[e][k]);
@@ -108,7 +114,13 @@ fn crossed_edge(d: &[[f64; MAX_CROSSING_VERTICES]; MAX_CROSSING_VERTICES], s: us
         };
         let better = match best {
             None => true,
-            Some((_, b)) => if entering { t > b } else { t < b },
+            Some((_, b)) => {
+                if entering {
+                    t > b
+                } else {
+                    t < b
+                }
+            }
         };
         if better {
             best = Some((k, t));
@@ -282,7 +294,15 @@ fn b_run<'b>(b: &'b [DVec2], shift: DVec2, t: &Crossings) -> impl Iterator<Item 
 }
 
 /// Width of the overlap polygon along `normal`, m.
-fn extent_along(a: &[DVec2], b: &[DVec2], shift: DVec2, t: &Crossings, x_in: DVec2, x_out: DVec2, normal: DVec2) -> f64 {
+fn extent_along(
+    a: &[DVec2],
+    b: &[DVec2],
+    shift: DVec2,
+    t: &Crossings,
+    x_in: DVec2,
+    x_out: DVec2,
+    normal: DVec2,
+) -> f64 {
     // Extent along the normal: the crossings and the vertices between them.
     let (mut lo, mut hi) = (x_in.dot(normal).min(x_out.dot(normal)), x_in.dot(normal).max(x_out.dot(normal)));
     let mut extend = |v: DVec2| {

@@ -9,11 +9,11 @@ mod overlap;
 mod polygon;
 mod separation;
 
-pub use crossing::{Crossings, Discovery, MAX_CROSSING_VERTICES, discover, overlap_from_crossings};
 pub use clip::{STACK_VERTICES, overlap_convex_shifted, overlap_convex_within};
+pub use crossing::{Crossings, Discovery, MAX_CROSSING_VERTICES, discover, overlap_from_crossings};
 pub use overlap::{Overlap, OverlapKind, overlap_convex};
-pub use separation::separation_lower_bound;
 pub use polygon::{
     MassProperties, Polygon, PolygonError, is_convex_ccw, mass_properties, polygon_area, polygon_centroid, rectangle,
     regular_polygon,
 };
+pub use separation::separation_lower_bound;

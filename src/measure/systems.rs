@@ -22,6 +22,7 @@
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
+use rayon::prelude::*;
 use std::collections::HashMap;
 
 use super::fabric::{GrainFabric, MeanFabric, grain_fabric_raw};
@@ -227,8 +228,9 @@ pub fn measure_micro(
     // Per-grain fabric by id (free slots only).
     let mut slots: Vec<usize> = (0..n).filter(|&k| table.wall[k].is_none()).collect();
     slots.sort_by_key(|&k| table.id[k]);
+    // Per-grain work in parallel, collected in order (the result does not depend on threads).
     let fabrics: Vec<(u32, GrainFabric, Tensor2)> = slots
-        .iter()
+        .par_iter()
         .map(|&k| {
             let c = table.position[k];
             (table.id[k], super::fabric::grain_fabric(c, &points[k]), grain_fabric_raw(c, &points[k]))
@@ -245,11 +247,16 @@ pub fn measure_micro(
     per.orientation_deg.clear();
     per.rotation.clear();
     polar.orientation.clear();
-    for (id, shape, angle, mass) in rows {
+    let shapes: Vec<_> = rows
+        .par_iter()
+        .map(|(_, shape, angle, mass)| {
+            (grain_inertia(&shape.0, angle.0, mass.0), grain_orientation_deg(&shape.0, angle.0))
+        })
+        .collect();
+    for ((id, _, angle, _), (inertia, theta)) in rows.into_iter().zip(shapes) {
         per.id.push(*id);
         per.fabric.push(fabric_of.get(&id.0).map_or(GrainFabric::default(), |&r| fabrics[r].1));
-        per.inertia.push(grain_inertia(&shape.0, angle.0, mass.0));
-        let theta = grain_orientation_deg(&shape.0, angle.0);
+        per.inertia.push(inertia);
         per.orientation_deg.push(theta);
         polar.orientation.add_deg(theta);
         per.rotation.push(angle.0 - reference.as_ref().map_or(0.0, |r| r.of(id.0)));

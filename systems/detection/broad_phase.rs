@@ -190,7 +190,8 @@ pub fn cell_list_broad_phase(
                 cy * nx + cx
             })
         });
-        let bins = CellBins { cell_of: &mut g.cell_of, start: &mut g.cell_start, items: &mut g.items, fill: &mut g.fill };
+        let bins =
+            CellBins { cell_of: &mut g.cell_of, start: &mut g.cell_start, items: &mut g.items, fill: &mut g.fill };
         bins.sort(cells, n, ncell);
         // Pairs among small grains.
         for i in 0..n {
