@@ -16,6 +16,7 @@ use polydem::engine::{Engine, Pipeline};
 use polydem::prelude::*;
 use polydem::sample::Packing;
 use polydem::shear::{ShearCell, ShearConfig, build_shear_cell_with};
+use polydem::state::SimState;
 use std::collections::HashMap;
 
 fn shipped() -> Packing {
@@ -32,55 +33,11 @@ fn cell(pipeline: Pipeline, threads: usize) -> ShearCell {
     c
 }
 
-/// Copy every grain's state, the walls and the contacts (with their springs) of `from`
-/// into `to` (grains matched by id, walls by role).
+/// The state of `from` (grains, walls, contacts with their springs, clock) continued in
+/// `to` by a simulation the engine runs (`polydem::state`, exact to the bit).
 fn copy_state(from: &mut ShearCell, to: &mut ShearCell) {
-    let ids: HashMap<u32, Entity> =
-        to.sim.world.query::<(Entity, &ParticleId)>().iter(&to.sim.world).map(|(e, id)| (id.0, e)).collect();
-    type Row = (ParticleId, Position, Angle, Velocity, AngularVelocity, GearHistory, ImageCount, Force, Torque);
-    let rows: Vec<Row> = from
-        .sim
-        .world
-        .query::<(
-            &ParticleId,
-            &Position,
-            &Angle,
-            &Velocity,
-            &AngularVelocity,
-            &GearHistory,
-            &ImageCount,
-            &Force,
-            &Torque,
-        )>()
-        .iter(&from.sim.world)
-        .map(|(a, b, c, d, e, f, g, h, i)| (*a, *b, *c, *d, *e, *f, *g, *h, *i))
-        .collect();
-    for r in rows {
-        let mut e = to.sim.world.entity_mut(ids[&r.0.0]);
-        e.insert((r.1, r.2, r.3, r.4, r.5, r.6, r.7, r.8));
-    }
-    for (a, b) in [(from.top, to.top), (from.bottom, to.bottom)] {
-        let w = *from.sim.world.get::<Wall>(a).unwrap();
-        *to.sim.world.get_mut::<Wall>(b).unwrap() = w;
-    }
-    let old: Vec<Entity> = to.sim.world.query_filtered::<Entity, With<Contact>>().iter(&to.sim.world).collect();
-    for e in old {
-        to.sim.world.despawn(e);
-    }
-    to.sim.world.resource_mut::<ContactIndex>().0.clear();
-    let contacts: Vec<_> = from
-        .sim
-        .world
-        .query::<(&ContactPair, &ContactGeometry, &TangentialSpring, &ContactForce)>()
-        .iter(&from.sim.world)
-        .map(|(p, g, s, f)| (*p, *g, *s, *f))
-        .collect();
-    for (mut p, g, s, f) in contacts {
-        (p.i, p.j) = (ids[&p.id_i], ids[&p.id_j]);
-        let e = to.sim.world.spawn((Contact, p, g, s, f)).id();
-        to.sim.world.resource_mut::<ContactIndex>().0.insert(pair_key(p.id_i, p.id_j), e);
-    }
-    *to.sim.world.resource_mut::<Clock>() = *from.sim.world.resource::<Clock>();
+    to.sim = SimState::capture(&mut from.sim).into_simulation().expect("state");
+    assert_eq!(to.sim.pipeline_name(), "engine");
 }
 
 /// Largest force difference / largest force, and the same for torques (scaled by d).

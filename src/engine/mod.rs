@@ -89,7 +89,7 @@ pub struct Engine {
     pub(crate) sync_at: Option<u64>,
     pub(crate) entities: Vec<Entity>,
     pub(crate) ids: Vec<u32>,
-    pub(crate) shapes: Vec<*const crate::geometry::Polygon>,
+    pub(crate) shapes: Vec<std::sync::Arc<crate::geometry::Polygon>>,
     pub(crate) bodies: Vec<Body>,
     pub(crate) body_vertices: Vec<DVec2>,
     pub(crate) vertices: Vec<DVec2>,
@@ -119,10 +119,6 @@ pub struct Engine {
     pub(crate) queries: Option<sync::Queries>,
 }
 
-// SAFETY: the raw shape pointers are only compared, never dereferenced (they identify the
-// `Arc<Polygon>` a grain had when the engine read it).
-unsafe impl Send for Engine {}
-unsafe impl Sync for Engine {}
 
 impl Engine {
     /// An engine with the default skin.
@@ -260,9 +256,6 @@ impl Engine {
                 let mut n = [0u64; 6];
                 for (p, o) in chunk.iter_mut().zip(out) {
                     n[pairs::evaluate(p, o, &ctx) as usize] += 1;
-                    if p.active {
-                        (o.force, o.torque_i, o.torque_j) = (p.force.vector, p.torques.0, p.torques.1);
-                    }
                 }
                 n
             })

@@ -57,8 +57,6 @@ pub struct Pair {
     pub geometry: ContactGeometry,
     /// Contact force on `j` of this step (valid when `active`).
     pub force: ContactForce,
-    /// Torques of the force on `i` and on `j` about their centroids (`j`'s shifted), N·m.
-    pub torques: (f64, f64),
 }
 
 /// What the force sum of a step reads of a pair (kept apart from [`Pair`] so the per-grain
@@ -96,7 +94,6 @@ impl Pair {
             entity: None,
             geometry: ContactGeometry::default(),
             force: ContactForce::default(),
-            torques: (0.0, 0.0),
         }
     }
 
@@ -210,19 +207,19 @@ fn detect(
 /// budget is reduced by [`WAKE_MARGIN`] × the radii, far above the round-off of the vertices.
 #[inline]
 pub fn evaluate(p: &mut Pair, out: &mut PairForce, c: &PairContext) -> PairOutcome {
-    let outcome = evaluate_pair(p, c);
+    let outcome = evaluate_pair(p, out, c);
     out.active = p.active;
     outcome
 }
 
 #[inline]
-fn evaluate_pair(p: &mut Pair, c: &PairContext) -> PairOutcome {
+fn evaluate_pair(p: &mut Pair, out: &mut PairForce, c: &PairContext) -> PairOutcome {
     let (i, j) = (p.i as usize, p.j as usize);
     let (bi, bj) = (&c.bodies[i], &c.bodies[j]);
     let shift = DVec2::new(current_shift(p, c.bodies, c.period), 0.0);
     let xj = bj.x + shift;
     let d = xj - bi.x;
-    let holds = p.budget > 0.0 && {
+    let holds = p.budget > 0.0 && (!p.active || p.crossings.is_some()) && {
         let turn = bi.radius * (bi.angle - p.ref_angles.0).abs() + bj.radius * (bj.angle - p.ref_angles.1).abs();
         turn < p.budget && (d - p.ref_d).length_squared() < (p.budget - turn) * (p.budget - turn)
     };
@@ -275,7 +272,7 @@ fn evaluate_pair(p: &mut Pair, c: &PairContext) -> PairOutcome {
     p.force = ContactForce { normal, tangential, vector: f, sliding };
     // Torques as `ForceAccumulator::add` forms them: l × F with l = point − centre.
     let (li, lj) = (g.point - bi.x, g.point - xj);
-    p.torques = (li.x * (-f.y) - li.y * (-f.x), lj.x * f.y - lj.y * f.x);
+    (out.force, out.torque_i, out.torque_j) = (f, li.x * (-f.y) - li.y * (-f.x), lj.x * f.y - lj.y * f.x);
     p.geometry = g;
     if g.contained {
         PairOutcome::Contained

@@ -106,7 +106,8 @@ impl Engine {
             };
             self.entities.push(e);
             self.ids.push(id.0);
-            self.shapes.push(Arc::as_ptr(&shape.0));
+            // Held, not only compared: a dropped shape's address could be reused.
+            self.shapes.push(Arc::clone(&shape.0));
             let start = self.body_vertices.len() as u32;
             self.body_vertices.extend_from_slice(&shape.0.vertices);
             self.ranges.push((start, self.body_vertices.len() as u32));
@@ -135,7 +136,10 @@ impl Engine {
             w.members.sort_by_key(|&s| self.ids[s as usize]);
         }
         self.vertices.resize(self.body_vertices.len(), DVec2::ZERO);
-        let same = self.ready && old_entities == self.entities && old_shapes == self.shapes;
+        let same = self.ready
+            && old_entities == self.entities
+            && old_shapes.len() == self.shapes.len()
+            && old_shapes.iter().zip(&self.shapes).all(|(a, b)| Arc::ptr_eq(a, b));
         let period = self.periodic.map_or(0.0, |p| p.width);
         if !same {
             // Slots changed: the pairs refer to nothing; contacts come from the ECS below.
