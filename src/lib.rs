@@ -19,6 +19,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod checkpoint;
 pub mod cli;
 pub mod components;
 pub mod diagnostics;
@@ -31,6 +32,7 @@ pub mod record;
 pub mod sample;
 pub mod schedule;
 pub mod shear;
+pub mod signals;
 pub mod simulation;
 pub mod spawn;
 pub mod state;

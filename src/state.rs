@@ -23,7 +23,7 @@ use crate::simulation::{BuildError, Simulation, SimulationBuilder};
 use crate::tables::{ContactIndex, pair_key};
 
 /// Version of the state format.
-pub const STATE_VERSION: u32 = 1;
+pub const STATE_VERSION: u32 = 2;
 
 type V2 = [u64; 2];
 
@@ -184,6 +184,69 @@ fn axis_control(a: AxisState) -> AxisControl {
     }
 }
 
+/// The wall entities in the order [`SimState::capture`] stores the walls.
+pub fn wall_entities(world: &mut World) -> Vec<Entity> {
+    let mut q = world.query_filtered::<Entity, With<Wall>>();
+    q.iter(world).collect()
+}
+
+/// What [`SimState::capture`] reads of a grain.
+type GrainRead = (
+    (
+        &'static ParticleId,
+        &'static Shape,
+        &'static Position,
+        &'static Angle,
+        &'static Velocity,
+        &'static AngularVelocity,
+        &'static GearHistory,
+        &'static ImageCount,
+        &'static Force,
+        &'static Torque,
+        &'static Mass,
+        &'static MomentOfInertia,
+        &'static MaterialId,
+    ),
+    Option<&'static WallMember>,
+);
+
+type GrainRefs<'a> = (
+    &'a ParticleId,
+    &'a Shape,
+    &'a Position,
+    &'a Angle,
+    &'a Velocity,
+    &'a AngularVelocity,
+    &'a GearHistory,
+    &'a ImageCount,
+    &'a Force,
+    &'a Torque,
+    &'a Mass,
+    &'a MomentOfInertia,
+    &'a MaterialId,
+);
+
+fn grain_state(g: GrainRefs<'_>, wall: Option<u32>) -> GrainState {
+    let (id, shape, x, a, v, w, gear, img, force, t, m, i, mat) = g;
+    GrainState {
+        id: id.0,
+        shape: shape.0.vertices.iter().map(|p| b2(*p)).collect(),
+        x: b2(x.0),
+        angle: b(a.0),
+        v: b2(v.0),
+        w: b(w.0),
+        gear_lin: gear.lin.map(b2),
+        gear_ang: gear.ang.map(b),
+        image: img.0,
+        force: b2(force.0),
+        torque: b(t.0),
+        mass: b(m.0),
+        inertia: b(i.0),
+        material: mat.0,
+        wall,
+    }
+}
+
 impl SimState {
     /// The state of `sim` now (its components are exact between `run` calls).
     pub fn capture(sim: &mut Simulation) -> Self {
@@ -215,47 +278,16 @@ impl SimState {
                 force: b2(w.force),
             })
             .collect();
-        let mut q = world.query::<(
-            &ParticleId,
-            &Shape,
-            &Position,
-            &Angle,
-            &Velocity,
-            &AngularVelocity,
-            &GearHistory,
-            &ImageCount,
-            &Force,
-            &Torque,
-            &Mass,
-            &MomentOfInertia,
-            &MaterialId,
-            Option<&WallMember>,
-        )>();
-        let mut grains: Vec<GrainState> = q
-            .iter(world)
-            .map(|(id, shape, x, a, v, w, g, img, force, t, m, i, mat, member)| GrainState {
-                id: id.0,
-                shape: shape.0.vertices.iter().map(|p| b2(*p)).collect(),
-                x: b2(x.0),
-                angle: b(a.0),
-                v: b2(v.0),
-                w: b(w.0),
-                gear_lin: g.lin.map(b2),
-                gear_ang: g.ang.map(b),
-                image: img.0,
-                force: b2(force.0),
-                torque: b(t.0),
-                mass: b(m.0),
-                inertia: b(i.0),
-                material: mat.0,
-                wall: member.and_then(|m| wall_index.get(&m.0).copied()),
-            })
-            .collect();
-        grains.sort_by_key(|g| g.id);
+        // Storage order, not id order: free grains, then wall members, then contacts, each as
+        // their tables hold them, so a rebuilt world iterates (and sums) in the same order.
+        let mut grains: Vec<GrainState> = Vec::new();
+        let mut free = world.query_filtered::<GrainRead, Without<WallMember>>();
+        grains.extend(free.iter(world).map(|(g, _)| grain_state(g, None)));
+        let mut members = world.query_filtered::<GrainRead, With<WallMember>>();
+        grains.extend(members.iter(world).map(|(g, m)| grain_state(g, m.and_then(|m| wall_index.get(&m.0).copied()))));
         let mut cq = world.query_filtered::<(&ContactPair, &TangentialSpring), With<Contact>>();
-        let mut contacts: Vec<ContactRecord> =
+        let contacts: Vec<ContactRecord> =
             cq.iter(world).map(|(p, s)| ContactRecord { id_i: p.id_i, id_j: p.id_j, xi: b(s.0) }).collect();
-        contacts.sort_by_key(|c| pair_key(c.id_i, c.id_j));
         let d = world.resource::<Diagnostics>();
         SimState {
             version: STATE_VERSION,
@@ -278,6 +310,14 @@ impl SimState {
     /// A builder holding this state (grains, walls, contacts, parameters, materials): add
     /// the experiment's plugins, build, then [`SimState::restore_clock`].
     pub fn builder(&self) -> Result<SimulationBuilder, StateError> {
+        Ok(self.builder_with_walls()?.0)
+    }
+
+    /// [`SimState::builder`] and the wall entities, in the order of [`SimState::walls`].
+    ///
+    /// Entities are spawned in the stored order (free grains, then wall members, then
+    /// contacts), so the rebuilt world's tables hold them in the original's order.
+    pub fn builder_with_walls(&self) -> Result<(SimulationBuilder, Vec<Entity>), StateError> {
         if self.version != STATE_VERSION {
             return Err(StateError::Version(self.version));
         }
@@ -300,9 +340,19 @@ impl SimState {
             density: f(m[5]),
         });
         bld.materials(materials.collect());
-        let mut members: Vec<Vec<Entity>> = vec![Vec::new(); self.walls.len()];
         let mut entity_of: HashMap<u32, Entity> = HashMap::new();
-        for g in &self.grains {
+        let mut members: Vec<(Entity, u32)> = Vec::new();
+        let free_first =
+            self.grains.iter().filter(|g| g.wall.is_none()).chain(self.grains.iter().filter(|g| g.wall.is_some()));
+        for g in free_first {
+            if g.material as usize >= self.materials.len() {
+                return Err(StateError::Reference(format!(
+                    "grain {} names material {} of {}",
+                    g.id,
+                    g.material,
+                    self.materials.len()
+                )));
+            }
             let bundle = GrainBundle {
                 id: ParticleId(g.id),
                 shape: Shape(Arc::new(Polygon { vertices: g.shape.iter().map(|p| f2(*p)).collect() })),
@@ -323,16 +373,19 @@ impl SimState {
                 return Err(StateError::Reference(format!("grain id {} appears twice", g.id)));
             }
             if let Some(w) = g.wall {
-                members
-                    .get_mut(w as usize)
-                    .ok_or_else(|| {
-                        StateError::Reference(format!("grain {} names wall {w} of {}", g.id, self.walls.len()))
-                    })?
-                    .push(e);
+                if w as usize >= self.walls.len() {
+                    return Err(StateError::Reference(format!(
+                        "grain {} names wall {w} of {}",
+                        g.id,
+                        self.walls.len()
+                    )));
+                }
+                members.push((e, w));
             }
         }
         bld.reserve_ids(self.grains.iter().map(|g| g.id + 1).max().unwrap_or(0));
-        for (w, m) in self.walls.iter().zip(&members) {
+        let mut walls = Vec::with_capacity(self.walls.len());
+        for w in &self.walls {
             let wall = Wall {
                 x: axis_control(w.x),
                 y: axis_control(w.y),
@@ -341,7 +394,10 @@ impl SimState {
                 displacement: f2(w.displacement),
                 force: f2(w.force),
             };
-            bld.spawn_wall(wall, m);
+            walls.push(bld.spawn_wall(wall, &[]));
+        }
+        for (e, w) in members {
+            bld.world.entity_mut(e).insert(WallMember(walls[w as usize]));
         }
         let mut index = ContactIndex::default();
         for c in &self.contacts {
@@ -371,7 +427,7 @@ impl SimState {
             non_finite_grains: non_finite,
             first_failure_step: first,
         });
-        Ok(bld)
+        Ok((bld, walls))
     }
 
     /// Set the built simulation's clock to this state's step and time.

@@ -2,12 +2,17 @@
 //!
 //! * `polydem generate … --out FILE` ([`generate`]): build and compress a sample, write a
 //!   packing file;
-//! * `polydem shear … --out DIR` ([`shear`]): the periodic shear cell.
+//! * `polydem shear … --out DIR` ([`shear`]): the periodic shear cell (`--from CHECKPOINT`
+//!   branches a new run from a saved state);
+//! * `polydem resume OUT` ([`resume`]): continue a run from its checkpoint.
 //!
-//! The other commands of the interface (`run`, `resume`) arrive with their issues. Every error names the bad option or value and the allowed range and exits
-//! non-zero (2 for a usage error, 1 for a failed run) without a panic.
+//! Every error names the bad option or value and the allowed range and exits non-zero
+//! without a panic; the exit codes are those of [`crate::signals`] (0 completed, 1 a file
+//! could not be written while running, 2 bad input, 3 stopped by a signal with the
+//! checkpoint written, 4 stopped by the blow-up guard).
 
 pub mod generate;
+pub mod resume;
 pub mod shear;
 
 use clap::{Parser, Subcommand};
@@ -31,6 +36,36 @@ pub enum Command {
     /// The periodic shear cell of Peña, García-Rojo & Herrmann (2007).
     #[command(allow_negative_numbers = true)]
     Shear(shear::ShearArgs),
+    /// Continue a shear run from its checkpoint (OUT/checkpoint.cbor), bit for bit as if it
+    /// had never stopped; with --strain, extend a finished run.
+    Resume(resume::ResumeArgs),
+}
+
+/// Why a command did not complete.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Failure {
+    /// Bad options, configuration or input files: nothing was run (exit code 2).
+    Input(String),
+    /// A file could not be written while running (exit code 1).
+    Run(String),
+}
+
+fn exit_code(r: Result<crate::shear::run::Ending, Failure>) -> ExitCode {
+    use crate::shear::run::Ending;
+    use crate::signals::*;
+    ExitCode::from(match r {
+        Ok(Ending::Completed) => EXIT_OK,
+        Ok(Ending::Interrupted) => EXIT_INTERRUPTED,
+        Ok(Ending::Failed) => EXIT_BLOWN_UP,
+        Err(Failure::Input(e)) => {
+            eprintln!("error: {e}");
+            EXIT_BAD_INPUT
+        }
+        Err(Failure::Run(e)) => {
+            eprintln!("error: {e}");
+            EXIT_RUN_ERROR
+        }
+    })
 }
 
 /// Parse the process arguments and run the command; the process exit code.
@@ -53,13 +88,8 @@ where
     };
     match cli.command {
         Command::Generate(a) => generate::run(&a),
-        Command::Shear(a) => match shear::run(a) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
-        },
+        Command::Shear(a) => exit_code(shear::run(a)),
+        Command::Resume(a) => exit_code(resume::run(a)),
     }
 }
 

@@ -3,9 +3,12 @@
 use clap::Args;
 use std::path::PathBuf;
 
+use super::Failure;
 use crate::params::IntegratorKind;
 use crate::sample::Packing;
-use crate::shear::{ShearConfig, run_shear};
+use crate::shear::ShearConfig;
+use crate::shear::checkpoint::ShearCheckpoint;
+use crate::shear::run::{Ending, RunError, RunOutcome, ShearRun};
 
 /// Options of `polydem shear`. Every option is also a key of the `--config` TOML file
 /// (same name with `_` for `-`); an option given on the command line overrides the file.
@@ -75,6 +78,19 @@ pub struct ShearArgs {
     /// Settle with a fixed period instead of servoing it to σ_xx = p (the older preparation).
     #[arg(long)]
     pub no_settle_lateral: bool,
+    /// Background damping ν_b, s⁻¹ [default 12, the paper's].
+    #[arg(long)]
+    pub background_damping: Option<f64>,
+    /// Wall-clock minutes between checkpoints (OUT/checkpoint.cbor), fractions allowed;
+    /// 0 = only at the end [default 10].
+    #[arg(long, value_name = "MIN")]
+    pub checkpoint_every: Option<f64>,
+    /// Branch a new run from this checkpoint (a run's OUT/checkpoint.cbor, or its directory)
+    /// instead of starting from a packing: the saved state with the options given here;
+    /// only velocity, strain, steady-from, dt, friction, background-damping, threads, every,
+    /// profile-increment, checkpoint-every and the recording options may differ.
+    #[arg(long, value_name = "CHECKPOINT")]
+    pub from: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -99,7 +115,7 @@ pub struct ShearArgs {
 
 /// The configuration: defaults, then the file, then the flags.
 pub fn resolve(args: &ShearArgs) -> Result<ShearConfig, String> {
-    let mut cfg = match &args.config {
+    let cfg = match &args.config {
         Some(path) => {
             let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
             let mut cfg: ShearConfig = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -110,11 +126,16 @@ pub fn resolve(args: &ShearArgs) -> Result<ShearConfig, String> {
         }
         None => ShearConfig::default(),
     };
+    resolve_onto(cfg, args)
+}
+
+/// `base` with the flags of `args` applied, validated.
+pub fn resolve_onto(mut cfg: ShearConfig, args: &ShearArgs) -> Result<ShearConfig, String> {
     macro_rules! take {
         ($($f:ident),*) => { $( if let Some(v) = args.$f.clone() { cfg.$f = v; } )* };
     }
     take!(particles, width, height, aspect, orientation, seed, velocity, strain, pressure, friction, threads, every);
-    take!(rrd_every, rrd_colour, rrd_forces, profile_increment);
+    take!(rrd_every, rrd_colour, rrd_forces, profile_increment, background_damping, checkpoint_every);
     if args.no_settle_lateral {
         cfg.settle_lateral = false;
     }
@@ -150,21 +171,60 @@ pub fn resolve(args: &ShearArgs) -> Result<ShearConfig, String> {
     Ok(cfg)
 }
 
-/// Run `polydem shear`.
-pub fn run(args: ShearArgs) -> Result<(), String> {
-    let cfg = resolve(&args)?;
+/// Run `polydem shear`: how it ended, or why it could not run.
+pub fn run(args: ShearArgs) -> Result<Ending, Failure> {
+    if let Some(from) = &args.from {
+        return branch(from, &args);
+    }
+    let cfg = resolve(&args).map_err(Failure::Input)?;
     let packing = match &cfg.packing {
-        Some(path) => Packing::read(path).map_err(|e| e.to_string())?,
+        Some(path) => Packing::read(path).map_err(|e| Failure::Input(e.to_string()))?,
         None => {
-            let p = crate::shear::sample::generate_for(&cfg, !args.quiet)?;
+            let p = crate::shear::sample::generate_for(&cfg, !args.quiet).map_err(Failure::Input)?;
             // Keep the generated sample: `--packing OUT/packing.json` skips the compression.
-            std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
-            p.write(args.out.join("packing.json")).map_err(|e| e.to_string())?;
+            std::fs::create_dir_all(&args.out).map_err(|e| Failure::Input(format!("{}: {e}", args.out.display())))?;
+            p.write(args.out.join("packing.json")).map_err(|e| Failure::Run(e.to_string()))?;
             p
         }
     };
     crate::shear::run::install_interrupt_handler();
-    let o = run_shear(&cfg, &packing, &args.out, !args.quiet).map_err(|e| e.to_string())?;
+    let mut run = ShearRun::new(&cfg, &packing, &args.out, !args.quiet).map_err(input_or_run)?;
+    finish(&mut run)
+}
+
+/// `polydem shear --from CHECKPOINT`.
+fn branch(from: &std::path::Path, args: &ShearArgs) -> Result<Ending, Failure> {
+    if args.config.is_some() || args.packing.is_some() {
+        return Err(Failure::Input(
+            "--from takes the sample and configuration of the checkpoint; change options with flags, not --config or \
+             --packing"
+                .into(),
+        ));
+    }
+    let base = ShearCheckpoint::load(from).map_err(|e| Failure::Input(e.to_string()))?.config;
+    let cfg = resolve_onto(base, args).map_err(Failure::Input)?;
+    crate::shear::run::install_interrupt_handler();
+    let mut run = ShearRun::branch(from, &cfg, &args.out, !args.quiet).map_err(input_or_run)?;
+    finish(&mut run)
+}
+
+/// Errors before the first step are the input's; later ones the run's.
+pub fn input_or_run(e: RunError) -> Failure {
+    match e {
+        RunError::Io(..) | RunError::Record(_) => Failure::Run(e.to_string()),
+        _ => Failure::Input(e.to_string()),
+    }
+}
+
+/// Execute `run` and print its report.
+pub fn finish(run: &mut ShearRun) -> Result<Ending, Failure> {
+    let o = run.execute(&|_| false).map_err(|e| Failure::Run(e.to_string()))?;
+    report(&o, &run.config, &run.out);
+    Ok(o.ending)
+}
+
+/// Print what a run did (stdout).
+pub fn report(o: &RunOutcome, cfg: &ShearConfig, out: &std::path::Path) {
     let f = o.steady_state.get("friction").copied();
     let e = o.steady_state.get("void_ratio").copied();
     println!(
@@ -177,7 +237,14 @@ pub fn run(args: ShearArgs) -> Result<(), String> {
             cfg.steady_from, f.mean, f.error, e.mean, e.error
         );
     }
-    println!("outputs in {}", args.out.display());
+    match o.ending {
+        Ending::Interrupted => {
+            println!("stopped by a signal; the checkpoint is written: `polydem resume {}` continues", out.display())
+        }
+        Ending::Failed => println!("stopped by the blow-up guard; the last good checkpoint is kept"),
+        Ending::Completed => {}
+    }
+    println!("outputs in {}", out.display());
     for r in &o.recording {
         let cost = r.log_seconds + r.finish_seconds + r.background_cpu_seconds;
         println!(
@@ -196,5 +263,4 @@ pub fn run(args: ShearArgs) -> Result<(), String> {
             100.0 * cost / o.wall_time.max(1e-9)
         );
     }
-    Ok(())
 }

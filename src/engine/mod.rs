@@ -119,7 +119,6 @@ pub struct Engine {
     pub(crate) queries: Option<sync::Queries>,
 }
 
-
 impl Engine {
     /// An engine with the default skin.
     pub fn new() -> Self {

@@ -86,7 +86,7 @@ pub fn grain_fabric_raw(centroid: DVec2, points: &[DVec2]) -> Tensor2 {
 }
 
 /// The assembly's fabric: the mean `F_ij = (1/N_p) Σ_p F^p_ij` and its normalised form.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MeanFabric {
     /// Mean fabric `F_ij` (dimensionless; trace = mean coordination `C_m`).
     pub tensor: Tensor2,

@@ -13,7 +13,7 @@
 //!   normalisation; check `outside` when the range was not chosen to cover the data.
 
 /// A histogram of `f64` values over uniform bins.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Histogram {
     /// Bin edges, `bins + 1` of them, increasing.
     pub edges: Vec<f64>,
@@ -132,7 +132,7 @@ impl Histogram {
 /// The average over samples of histogram densities on the same bins: each sample weighs the
 /// same, however many values it binned (so a sample with more contacts does not dominate).
 /// Empty samples (nothing binned) are not counted.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HistogramAverage {
     /// Bin edges shared by all samples.
     pub edges: Vec<f64>,

@@ -62,7 +62,7 @@ pub fn grain_orientation_deg(shape: &Polygon, angle: f64) -> f64 {
 }
 
 /// Mean inertia over grains `I_ij = (1/N_p) Σ_p i^p_ij`, kg·m², and its long axis θ_I.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MeanInertia {
     /// `I_ij`, kg·m².
     pub tensor: Tensor2,

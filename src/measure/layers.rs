@@ -41,7 +41,7 @@ pub struct LayerGrain {
 }
 
 /// The profile values of one layer (module docs).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LayerSample {
     /// Relative height of the layer centre.
     pub y_rel: f64,

@@ -34,7 +34,7 @@
 //! threshold separated by a dip below it is not added.
 
 /// `n` equal horizontal layers between `y_bottom` and `y_top` (m).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Layers {
     /// Number of layers (at least 1).
     pub n: usize,
@@ -82,7 +82,7 @@ impl Layers {
 }
 
 /// Per-layer means of a per-grain quantity.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LayerProfile {
     /// Relative height of each layer centre.
     pub y_rel: Vec<f64>,
@@ -163,7 +163,7 @@ pub fn band_width_rel(layers: &Layers, profile: &[f64], fraction: f64) -> Option
 }
 
 /// Accumulates per-layer rotation per unit strain over strain increments (module docs).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RotationProfile {
     /// Number of layers (the heights are given with each increment).
     pub n: usize,

@@ -20,7 +20,7 @@ use super::histogram::{Histogram, HistogramAverage};
 use super::tensor2::{direction_deg, fold_axis_deg, fold_direction_deg};
 
 /// The angular range of a polar histogram.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum AngleRange {
     /// Axes: [0°, 180°), θ and θ + 180° folded together.
     Axial,
@@ -47,7 +47,7 @@ impl AngleRange {
 }
 
 /// A histogram of angles (degrees) over [0°, span).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PolarHistogram {
     /// Axial or full circle.
     pub range: AngleRange,
@@ -120,7 +120,7 @@ pub fn direction_histogram(vectors: impl IntoIterator<Item = DVec2>, bins: usize
 }
 
 /// Average of polar densities over samples (each sample weighs the same).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PolarAverage {
     /// Axial or full circle.
     pub range: AngleRange,

@@ -10,7 +10,7 @@
 use super::histogram::Histogram;
 
 /// Mean accumulated rotation over grains.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RotationSummary {
     /// Mean of `θ − θ_ref`, rad.
     pub mean: f64,

@@ -50,7 +50,7 @@ pub fn measure_due(every: Option<Res<MeasureEvery>>, clock: Res<Clock>) -> bool 
 }
 
 /// The assembly's micro-mechanical tensors at the latest measurement.
-#[derive(Resource, Clone, Debug, Default, PartialEq)]
+#[derive(Resource, Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MicroTensors {
     /// Steps completed when measured.
     pub step: u64,
@@ -91,7 +91,7 @@ pub struct GrainMicro {
 
 /// Polar distributions of the latest sample, and their averages over all samples since the
 /// last [`PolarDistributions::clear_averages`] (call it at the start of the steady state).
-#[derive(Resource, Clone, Debug, PartialEq)]
+#[derive(Resource, Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PolarDistributions {
     /// Branch-vector directions of free grains, [0°, 360°).
     pub branch: PolarHistogram,
@@ -121,7 +121,7 @@ impl PolarDistributions {
 
 /// PDF of the accumulated rotation (rad, signed) at the latest measurement, over the data's
 /// range, `bins` bins.
-#[derive(Resource, Clone, Debug, PartialEq)]
+#[derive(Resource, Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RotationDistribution {
     /// Number of bins.
     pub bins: usize,
@@ -131,7 +131,7 @@ pub struct RotationDistribution {
 
 /// Reference angles (rad) by grain id for accumulated rotations; a grain not listed has
 /// reference 0 (its angle at spawn, since [`Angle`] starts at 0 and is never wrapped).
-#[derive(Resource, Clone, Debug, Default, PartialEq)]
+#[derive(Resource, Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RotationReference(pub HashMap<u32, f64>);
 
 impl RotationReference {
@@ -150,11 +150,11 @@ impl RotationReference {
 
 /// The shear strain γ (dimensionless), written by the experiment (e.g. the shear cell:
 /// wall displacement / height). [`measure_rotation_profile`] does nothing without it.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ShearStrain(pub f64);
 
 /// Grain angles and heights at the start of the current strain increment, by id.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ProfileSnapshot {
     /// γ at the start of the increment.
     pub strain: f64,
@@ -167,7 +167,7 @@ pub struct ProfileSnapshot {
 /// Rotation per unit strain per layer over strain increments of `unit` from `start` to
 /// `end` (see [`super::localisation`]). Increments are closed at the first measurement
 /// with `γ ≥ γ_start_of_increment + unit`, and divided by the actual Δγ.
-#[derive(Resource, Clone, Debug, PartialEq)]
+#[derive(Resource, Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LayerRotation {
     /// Strain increment Δγ_unit (paper: 1).
     pub unit: f64,

@@ -41,7 +41,7 @@ pub fn direction_deg(v: DVec2) -> f64 {
 }
 
 /// A general (not necessarily symmetric) 2×2 tensor `T_ij`, row `i`, column `j`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Tensor2 {
     /// `T_xx`.
     pub xx: f64,

@@ -96,6 +96,9 @@ pub struct ShearConfig {
     pub profile_increment: f64,
     /// Start from this packing file instead of generating a sample.
     pub packing: Option<PathBuf>,
+    /// Wall-clock minutes between checkpoints (`checkpoint.cbor`; fractions allowed; 0: only
+    /// at the end of the run). The results do not depend on it.
+    pub checkpoint_every: f64,
     // Recordings (see `crate::record`).
     /// Write a Rerun recording of the shear phase to this `.rrd` file.
     pub rrd: Option<PathBuf>,
@@ -148,6 +151,7 @@ impl Default for ShearConfig {
             layers: 20,
             profile_increment: 1.0,
             packing: None,
+            checkpoint_every: 10.0,
             rrd: None,
             rrd_every: 0,
             rrd_colour: "rotation".into(),
@@ -209,6 +213,12 @@ impl ShearConfig {
             check(pos(dt), "dt", dt, "positive (s)")?;
         }
         check(pos(self.dt_fraction) && self.dt_fraction <= 0.5, "dt_fraction", self.dt_fraction, "in (0, 0.5]")?;
+        check(
+            self.checkpoint_every.is_finite() && self.checkpoint_every >= 0.0,
+            "checkpoint_every",
+            self.checkpoint_every,
+            "≥ 0 minutes (0: only at the end)",
+        )?;
         check(self.friction.is_finite() && self.friction >= 0.0, "friction", self.friction, "≥ 0")?;
         check(pos(self.normal_stiffness), "normal_stiffness", self.normal_stiffness, "positive (N/m)")?;
         check(
@@ -301,7 +311,14 @@ impl ShearConfig {
     /// [`Self::to_toml`] of [`Self::describing`] `packing`, headed by a comment saying which
     /// keys came from the packing file.
     pub fn to_toml_for(&self, packing: &Packing) -> String {
-        let body = self.describing(packing).to_toml();
+        self.describing(packing).to_toml_described()
+    }
+
+    /// The text of `config.toml` for a configuration that already describes its packing
+    /// ([`Self::describing`]): [`Self::to_toml`], headed by a comment when the grains came
+    /// from a packing file.
+    pub fn to_toml_described(&self) -> String {
+        let body = self.to_toml();
         match &self.packing {
             Some(path) => format!(
                 "# Grains from {}: particles, aspect, orientation, seed, diameter and density are that packing's;\n\

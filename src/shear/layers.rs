@@ -19,7 +19,7 @@ use crate::measure::{GrainMicro, orientation_tensor};
 use crate::prelude::*;
 
 /// The latest per-layer profiles and the absolute heights of the layer centres.
-#[derive(Resource, Clone, Debug, Default, PartialEq)]
+#[derive(Resource, Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LayerSeries {
     /// Number of layers.
     pub layers: usize,

@@ -40,7 +40,7 @@ use crate::prelude::*;
 use crate::simulation::{Plugin, SimulationBuilder};
 
 /// Fixed geometry and loading of the cell, and the reference state of the shear phase.
-#[derive(Resource, Clone, Debug, PartialEq)]
+#[derive(Resource, Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ShearGeometry {
     /// Period L, m.
     pub width: f64,
@@ -54,9 +54,11 @@ pub struct ShearGeometry {
     pub area_wall: f64,
     /// Mean grain diameter d, m.
     pub mean_diameter: f64,
-    /// Top wall entity.
+    /// Top wall entity (not saved: a rebuilt cell sets its own).
+    #[serde(skip, default = "placeholder")]
     pub top: Entity,
-    /// Bottom wall entity.
+    /// Bottom wall entity (not saved).
+    #[serde(skip, default = "placeholder")]
     pub bottom: Entity,
     /// Height h₀ when shear began, m (0 before).
     pub h0: f64,
@@ -66,6 +68,10 @@ pub struct ShearGeometry {
     /// major principal stress lies near 45°, as the paper reports; with +1 the picture is
     /// mirrored (near 135°).
     pub sense: f64,
+}
+
+fn placeholder() -> Entity {
+    Entity::PLACEHOLDER
 }
 
 impl ShearGeometry {
@@ -80,7 +86,7 @@ impl ShearGeometry {
 }
 
 /// One sample of the macroscopic state.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MacroSample {
     /// Steps completed.
     pub step: u64,

@@ -12,13 +12,21 @@
 //! * [`layers`]: per-layer profiles written with the series (`layers.csv`);
 //! * [`lateral`]: the lateral stress servo of the settling phase (σ_xx = p at the start);
 //! * [`settle`]: the settling phase (damped top wall, lateral servo, stop rule);
-//! * [`run`]: the driver (settling, shearing, progress, Ctrl-C, output files).
+//! * [`run`]: the driver (settling, shearing, progress, signals, checkpoints, output files);
+//! * [`outcome`]: how a run ended, what it measured, `summary.json`;
+//! * [`checkpoint`]: the run's checkpoint (state, accumulators, stage);
+//! * [`resume`]: resuming, extending and branching runs; the end state as a packing;
+//! * [`guard`]: the blow-up guard.
 
+pub mod checkpoint;
 pub mod config;
 pub mod distributions;
+pub mod guard;
 pub mod lateral;
 pub mod layers;
 pub mod measure;
+pub mod outcome;
+pub mod resume;
 pub mod run;
 pub mod sample;
 pub mod series;
@@ -27,5 +35,5 @@ pub mod setup;
 
 pub use config::ShearConfig;
 pub use measure::{MacroSample, ShearGeometry};
-pub use run::{RunOutcome, run_shear};
+pub use run::{RunOutcome, ShearRun, run_shear};
 pub use setup::{ShearCell, build_shear_cell, build_shear_cell_with};

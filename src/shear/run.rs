@@ -1,4 +1,5 @@
-//! The shear run: settle, shear to the end strain, sample, report progress, stop cleanly.
+//! The shear run: settle, shear to the end strain, sample, report progress, checkpoint, stop
+//! cleanly.
 //!
 //! 1. **Settle** ([`super::settle`]): friction `settle_friction` (default: the working μ),
 //!    no shear; the top wall relaxes under F_n, damped, and (with `settle_lateral`, the
@@ -6,29 +7,39 @@
 //!    rest and σ_xx, σ_yy = p, σ_xy = 0 within `settle_stress_tolerance`. Then friction
 //!    μ and damping ν_b are restored, and one step at rest measures the **start state**
 //!    (σ_xx/σ_yy, C_m, z without rattlers, e, h) written under `start` in `summary.json`.
-//! 2. **Shear**: friction μ; top wall at −v/2, bottom at +v/2 (mirrored with `sense = +1`); h₀ and the strain origin
-//!    are taken here. The run ends at the end strain, or at Ctrl-C (SIGINT), or at a
-//!    time-step failure (a grain inside another, a non-finite state): in every case the
-//!    files hold everything computed so far.
+//! 2. **Shear**: friction μ; top wall at −v/2, bottom at +v/2 (mirrored with `sense = +1`);
+//!    h₀ and the strain origin are taken here. The run ends at the end strain, at SIGINT,
+//!    SIGTERM or SIGHUP ([`crate::signals`]), or when the blow-up guard trips
+//!    ([`super::guard`]): in every case the files hold everything computed so far.
+//!
+//! **Checkpoints** ([`super::checkpoint`]) are written every `checkpoint_every` minutes of
+//! wall time (checked at every sample, and every 100 settling steps) and at the end of the
+//! run, whatever its ending — except after a blow-up, which keeps the last good one. A run
+//! continued from one ([`super::resume`]) gives the same files, bit for bit, as one that
+//! never stopped (wall times aside).
 //!
 //! Files in the output directory: `config.toml` (the resolved configuration, written
-//! first; with `packing`, its sample keys are the packing's: [`ShearConfig::describing`]), `series.csv` (flushed every row), `layers.csv` (per-layer profiles,
-//! [`super::layers`]), `summary.json` (at the end).
+//! first; with `packing`, its sample keys are the packing's: [`ShearConfig::describing`]),
+//! `series.csv` (one whole row per write), `layers.csv` (per-layer profiles,
+//! [`super::layers`]), `summary.json`, `checkpoint.cbor`, `packing_end.json` (the end state
+//! as a packing file with wall tags, which `--packing` reads), and the distributions
+//! ([`super::distributions`]).
 //!
-//! Recordings (`rrd`, `vtk`; see [`crate::record`]) cover the shear phase: their writers are
-//! inserted when shearing begins and closed after the loop, whichever way it ended.
+//! Recordings (`rrd`, `vtk`; see [`crate::record`]) cover the shear phase of one session:
+//! their writers are inserted when shearing begins and closed after the loop, whichever
+//! way it ended; a resumed run does not continue them.
 
-use serde::Serialize;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
+use super::checkpoint::{FILE_NAME, RunRecord, ShearCheckpoint, Stage};
 use super::config::ShearConfig;
 use super::distributions::{write_polar, write_profile, write_rotation_pdf};
 use super::layers::{LayerSeries, LayersWriter};
 use super::measure::{MacroSample, ShearGeometry, layer_heights};
-use super::series::{MeanError, Row, SeriesWriter, row, steady_state};
+pub use super::outcome::{Ending, RunOutcome, StartState};
+use super::series::{SeriesWriter, row, steady_state};
+use super::settle::{self, Settling};
 use super::setup::{ShearCell, build_shear_cell};
 use crate::measure::{
     LayerRotation, MeasureEvery, MicroTensors, PolarDistributions, RotationDistribution, RotationReference,
@@ -36,85 +47,16 @@ use crate::measure::{
 use crate::prelude::*;
 use crate::sample::Packing;
 
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-#[cfg(unix)]
-extern "C" fn on_sigint(_: libc::c_int) {
-    INTERRUPTED.store(true, Ordering::SeqCst);
-}
-
-/// Make Ctrl-C (SIGINT) request a clean stop instead of killing the process.
+/// Make SIGINT, SIGTERM and SIGHUP request a clean stop (see [`crate::signals`]).
 pub fn install_interrupt_handler() {
-    #[cfg(unix)]
-    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
-    unsafe {
-        libc::signal(libc::SIGINT, on_sigint as *const () as libc::sighandler_t);
+    if let Err(e) = crate::signals::install() {
+        eprintln!("warning: {e}");
     }
 }
 
-/// Whether a stop was requested.
+/// Whether a stop was requested by a signal.
 pub fn interrupted() -> bool {
-    INTERRUPTED.load(Ordering::SeqCst)
-}
-
-/// How a run ended.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Ending {
-    /// Reached the end strain.
-    Completed,
-    /// Stopped by Ctrl-C.
-    Interrupted,
-    /// Stopped by a time-step failure (see the diagnostics).
-    Failed,
-}
-
-/// What a run did.
-#[derive(Clone, Debug)]
-pub struct RunOutcome {
-    /// How it ended.
-    pub ending: Ending,
-    /// Rows of the series (columns as in [`super::series::COLUMNS`]).
-    pub samples: Vec<Row>,
-    /// Shear-band width, fraction of h, with its lower and upper edges (y/h), of the
-    /// `|Δθ|/Δγ` profile.
-    pub band: Option<(f64, f64, f64)>,
-    /// The same for the signed profile (turned to the sense of the net rotation).
-    pub band_signed: Option<(f64, f64, f64)>,
-    /// Profile entries (grain × increment) and completed increments.
-    pub profile_entries: (u64, u64),
-    /// The state when shearing began.
-    pub start: StartState,
-    /// Steady-state statistics per column.
-    pub steady_state: BTreeMap<String, MeanError>,
-    /// Steps of the shear phase.
-    pub steps: u64,
-    /// Steps of the settling phase.
-    pub settle_steps: u64,
-    /// Time step, s.
-    pub dt: f64,
-    /// Wall time of the whole run, s.
-    pub wall_time: f64,
-    /// Particle-steps per second over the shear phase.
-    pub particle_steps_per_second: f64,
-    /// Grains in the cell.
-    pub grains: usize,
-    /// Free grains (not in a wall layer).
-    pub free_grains: usize,
-    /// Period L of the cell during shear (after the lateral servo of the settle), m.
-    pub width: f64,
-    /// Per-layer profiles of every sample, with its strain (`layers.csv`).
-    pub layers: Vec<(f64, LayerSeries)>,
-    /// Worker threads.
-    pub threads: usize,
-    /// Implementation of the step: `"engine"` or `"reference"` ([`crate::engine`]).
-    pub pipeline: &'static str,
-    /// h₀, m.
-    pub h0: f64,
-    /// Time-step failures recorded.
-    pub diagnostics: String,
-    /// The recordings written (rrd first, then vtk), with their cost and size.
-    pub recording: Vec<crate::record::RecordStats>,
+    crate::signals::stop_requested().is_some()
 }
 
 /// An error that stops a run before it starts, or while writing files.
@@ -128,6 +70,8 @@ pub enum RunError {
     Io(PathBuf, std::io::Error),
     /// A recording could not be created or finished.
     Record(crate::record::RecordError),
+    /// A checkpoint could not be read or written, or does not fit the request.
+    Checkpoint(String),
 }
 
 impl std::fmt::Display for RunError {
@@ -137,13 +81,14 @@ impl std::fmt::Display for RunError {
             RunError::Setup(e) => write!(f, "{e}"),
             RunError::Io(p, e) => write!(f, "{}: {e}", p.display()),
             RunError::Record(e) => write!(f, "{e}"),
+            RunError::Checkpoint(s) => write!(f, "{s}"),
         }
     }
 }
 
 impl std::error::Error for RunError {}
 
-fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, RunError> {
+pub(super) fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, RunError> {
     r.map_err(|e| RunError::Io(path.to_path_buf(), e))
 }
 
@@ -152,31 +97,6 @@ fn current_layers(cell: &mut ShearCell) -> (f64, f64) {
     let mut q = cell.sim.world.query::<(&WallMember, &Position)>();
     let m: Vec<_> = q.iter(&cell.sim.world).map(|(w, x)| (w.0, x.0)).collect();
     layer_heights(&g, &m)
-}
-
-/// The state of the cell when shearing begins (after settling, walls at rest).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-pub struct StartState {
-    /// σ_xx/σ_yy of the Rothenburg–Selvadurai stress (1 for an isotropic state).
-    pub stress_ratio: f64,
-    /// The paper's C_m = tr F over all free grains.
-    pub coordination: f64,
-    /// Contacts per free grain with at least two contacts.
-    pub coordination_no_rattlers: f64,
-    /// σ_yy, N/m (the imposed p in statics).
-    pub stress_yy: f64,
-    /// σ_xy (symmetric part), N/m.
-    pub stress_xy: f64,
-    /// Void ratio e.
-    pub void_ratio: f64,
-    /// Height h between the wall layers' centroid lines, m.
-    pub height: f64,
-    /// Normal force of the grains on the top wall, N.
-    pub normal_force: f64,
-    /// Distance between the wall layers' inner contact surfaces (σ's V = L h_σ), m.
-    pub stress_height: f64,
-    /// Kinetic energy of the free grains, J.
-    pub kinetic_energy: f64,
 }
 
 /// Measure the start state: one step with every measurement due (the walls at rest).
@@ -201,10 +121,22 @@ fn measure_start(cell: &mut ShearCell) -> StartState {
     }
 }
 
-fn set_friction(cell: &mut ShearCell, mu: f64) {
+pub(super) fn set_friction(cell: &mut ShearCell, mu: f64) {
     for m in &mut cell.sim.world.resource_mut::<Materials>().0 {
         m.friction = mu;
     }
+}
+
+/// Set the walls to shear at the configured velocity (top `sense · v/2`, bottom the opposite).
+pub(super) fn drive_walls(cell: &mut ShearCell, velocity: f64) {
+    let sense = cell.sim.world.resource::<ShearGeometry>().sense;
+    cell.sim.world.get_mut::<Wall>(cell.top).unwrap().x = AxisControl::Velocity(0.5 * sense * velocity);
+    cell.sim.world.get_mut::<Wall>(cell.bottom).unwrap().x = AxisControl::Velocity(-0.5 * sense * velocity);
+}
+
+/// Steps of the shear phase from γ = 0 to `strain` with `h0` (m) and `dt` (s).
+pub(super) fn shear_steps(strain: f64, h0: f64, velocity: f64, dt: f64) -> u64 {
+    (strain * h0 / (velocity * dt)).ceil() as u64
 }
 
 /// Progress on stderr, at most twice a second.
@@ -212,242 +144,384 @@ struct Progress {
     enabled: bool,
     start: Instant,
     last: Instant,
+    done0: Option<u64>,
 }
 
 impl Progress {
+    fn new(enabled: bool) -> Self {
+        Self { enabled, start: Instant::now(), last: Instant::now(), done0: None }
+    }
+
     fn tick(&mut self, label: &str, done: u64, total: u64, grains: usize, extra: &str) {
+        let done0 = *self.done0.get_or_insert(done);
         if !self.enabled || self.last.elapsed().as_secs_f64() < 0.5 {
             return;
         }
         self.last = Instant::now();
         let t = self.start.elapsed().as_secs_f64();
-        let rate = done as f64 * grains as f64 / t.max(1e-9);
-        let eta = if done > 0 { t * (total.saturating_sub(done)) as f64 / done as f64 } else { f64::NAN };
+        let rate = (done - done0) as f64 * grains as f64 / t.max(1e-9);
+        let eta = if done > done0 { t * (total.saturating_sub(done)) as f64 / (done - done0) as f64 } else { f64::NAN };
         eprint!("\r{label} {done}/{total} steps  {rate:.2e} particle-steps/s  ETA {eta:.0} s  {extra}    ");
+    }
+}
+
+/// A shear run in progress: the cell, the configuration and the run's record. Made by
+/// [`ShearRun::new`] (from a packing), [`ShearRun::resume`] or [`ShearRun::branch`]
+/// ([`super::resume`]); [`ShearRun::execute`] runs it to its end.
+pub struct ShearRun {
+    /// The resolved configuration.
+    pub config: ShearConfig,
+    /// The cell.
+    pub cell: ShearCell,
+    /// Stage, rows and statistics so far.
+    pub record: RunRecord,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Report progress on stderr.
+    pub progress: bool,
+    /// Start the recorders of `config` when shearing begins in this session.
+    pub(super) record_frames: bool,
+    /// Mean grain diameter (m) and areal density (kg/m²) of the packing.
+    pub(super) sample: (f64, f64),
+    pub(super) series: Option<SeriesWriter>,
+    pub(super) layers: Option<LayersWriter>,
+    session: Instant,
+    last_checkpoint: Instant,
+    failure: Option<String>,
+}
+
+impl ShearRun {
+    /// A new run of `config` on `packing` in `out`: writes `config.toml`, builds the cell.
+    pub fn new(config: &ShearConfig, packing: &Packing, out: &Path, progress: bool) -> Result<Self, RunError> {
+        config.validate().map_err(RunError::Config)?;
+        io(out, std::fs::create_dir_all(out))?;
+        let config_path = out.join("config.toml");
+        io(&config_path, std::fs::write(&config_path, config.to_toml_for(packing)))?;
+        let cell = build_shear_cell(config, packing).map_err(RunError::Setup)?;
+        Ok(Self::assemble(
+            config.clone(),
+            cell,
+            RunRecord::new(),
+            out,
+            progress,
+            (packing.mean_diameter, packing.density),
+        ))
+    }
+
+    pub(super) fn assemble(
+        config: ShearConfig,
+        cell: ShearCell,
+        record: RunRecord,
+        out: &Path,
+        progress: bool,
+        sample: (f64, f64),
+    ) -> Self {
+        Self {
+            config,
+            cell,
+            record,
+            out: out.to_path_buf(),
+            progress,
+            record_frames: true,
+            sample,
+            series: None,
+            layers: None,
+            session: Instant::now(),
+            last_checkpoint: Instant::now(),
+            failure: None,
+        }
+    }
+
+    /// The checkpoint of the run now.
+    pub fn checkpoint(&mut self) -> ShearCheckpoint {
+        let mut record = self.record.clone();
+        record.wall_time += self.session.elapsed().as_secs_f64();
+        ShearCheckpoint::capture(&self.config, &mut self.cell, &record)
+    }
+
+    fn save_checkpoint(&mut self) -> Result<(), RunError> {
+        let path = self.out.join(FILE_NAME);
+        self.checkpoint().save(&path).map_err(|e| RunError::Checkpoint(e.to_string()))?;
+        self.last_checkpoint = Instant::now();
+        Ok(())
+    }
+
+    fn checkpoint_due(&self) -> bool {
+        let minutes = self.config.checkpoint_every;
+        minutes > 0.0 && self.last_checkpoint.elapsed().as_secs_f64() >= 60.0 * minutes
+    }
+
+    /// Stop now? (a signal, or the caller's `stop`).
+    fn stopping(&self, stop: &dyn Fn(&RunRecord) -> bool) -> bool {
+        interrupted() || stop(&self.record)
+    }
+
+    fn guard(&mut self) -> bool {
+        let blow_up = super::guard::check(&mut self.cell, &self.config).map(|b| b.to_string()).or_else(|| {
+            let d = self.cell.sim.diagnostics();
+            d.failed().then(|| format!("time-step failure recorded by the step: {d:?}"))
+        });
+        if let Some(b) = blow_up {
+            if self.progress {
+                eprintln!();
+            }
+            eprintln!("{b}");
+            self.failure = Some(b);
+            return true;
+        }
+        false
+    }
+
+    /// Run to the end (end strain, stop request, blow-up). `stop(record)` is asked between
+    /// chunks of steps, as a signal would be (tests stop at a chosen step with it).
+    pub fn execute(&mut self, stop: &dyn Fn(&RunRecord) -> bool) -> Result<RunOutcome, RunError> {
+        let grains = self.cell.sim.world.resource::<GrainTable>().len().max(self.grain_count());
+        let mut ending = None;
+        if let Stage::Settling { steps } = self.record.stage {
+            ending = self.settle(steps, stop, grains)?;
+        }
+        if ending.is_none() {
+            ending = Some(self.shear(stop, grains)?);
+        }
+        self.finish(ending.unwrap_or(Ending::Interrupted), grains)
+    }
+
+    fn grain_count(&mut self) -> usize {
+        self.cell.sim.world.query::<&ParticleId>().iter(&self.cell.sim.world).count()
+    }
+
+    /// The settling stage from `steps` done; `Some(ending)` if the run ends in it.
+    fn settle(
+        &mut self,
+        mut steps: u64,
+        stop: &dyn Fn(&RunRecord) -> bool,
+        grains: usize,
+    ) -> Result<Option<Ending>, RunError> {
+        let config = self.config.clone();
+        if steps == 0 {
+            settle::begin(&mut self.cell, &config);
+        }
+        let mut bar = Progress::new(self.progress);
+        while steps < config.settle_steps {
+            if self.stopping(stop) {
+                return Ok(Some(Ending::Interrupted));
+            }
+            let status = settle::advance(&mut self.cell, &config, steps);
+            steps += 100;
+            self.record.stage = Stage::Settling { steps };
+            if self.guard() {
+                return Ok(Some(Ending::Failed));
+            }
+            if self.checkpoint_due() {
+                self.save_checkpoint()?;
+            }
+            match status {
+                Settling::Going(s) => bar.tick("settling", steps, config.settle_steps, grains, &s),
+                Settling::Settled => break,
+            }
+        }
+        settle::finish(&mut self.cell);
+        set_friction(&mut self.cell, config.friction);
+        self.cell.sim.world.resource_mut::<SimParams>().background_damping = config.background_damping;
+        self.record.start = Some(measure_start(&mut self.cell));
+        self.record.settle_steps = steps + 1;
+        {
+            // Nothing measured while settling belongs to the shear phase's profile.
+            let mut lr = self.cell.sim.world.resource_mut::<LayerRotation>();
+            lr.snapshot = None;
+            lr.profile.clear();
+        }
+        self.begin_shear()?;
+        Ok(None)
+    }
+
+    /// Take h₀ and the strain origin, set the walls moving, plan the steps and samples.
+    fn begin_shear(&mut self) -> Result<(), RunError> {
+        let (y_bottom, y_top) = current_layers(&mut self.cell);
+        let h0 = y_top - y_bottom;
+        RotationReference::capture(&mut self.cell.sim.world);
+        let shear_origin = {
+            let w = &self.cell.sim.world;
+            let sense = w.resource::<ShearGeometry>().sense;
+            sense
+                * (w.get::<Wall>(self.cell.top).unwrap().displacement.x
+                    - w.get::<Wall>(self.cell.bottom).unwrap().displacement.x)
+        };
+        {
+            let mut g = self.cell.sim.world.resource_mut::<ShearGeometry>();
+            g.h0 = h0;
+            g.shear_origin = shear_origin;
+        }
+        self.cell.geometry = self.cell.sim.world.resource::<ShearGeometry>().clone();
+        drive_walls(&mut self.cell, self.config.velocity);
+        let dt = self.cell.sim.clock().dt;
+        let total = shear_steps(self.config.strain, h0, self.config.velocity, dt);
+        let every = if self.config.every > 0 { self.config.every } else { (total / 500).max(1) };
+        self.cell.sim.world.insert_resource(MeasureEvery(every));
+        self.record.h0 = h0;
+        self.record.total = total;
+        self.record.every = every;
+        self.record.stage = Stage::Shearing { steps: 0 };
+        Ok(())
+    }
+
+    fn open_files(&mut self) -> Result<(), RunError> {
+        let series_path = self.out.join("series.csv");
+        let mut series = io(&series_path, SeriesWriter::create(&series_path))?;
+        for r in self.record.rows() {
+            io(&series_path, series.push(&r))?;
+        }
+        let layers_path = self.out.join("layers.csv");
+        let mut layers = io(&layers_path, LayersWriter::create(&layers_path))?;
+        for (step, strain, ls) in &self.record.layers {
+            io(&layers_path, layers.push(*step, *strain, ls))?;
+        }
+        (self.series, self.layers) = (Some(series), Some(layers));
+        Ok(())
+    }
+
+    /// The shear stage to its end.
+    fn shear(&mut self, stop: &dyn Fn(&RunRecord) -> bool, grains: usize) -> Result<Ending, RunError> {
+        let Stage::Shearing { mut steps } = self.record.stage else { unreachable!("shear() runs after the settle") };
+        let (total, every) = (self.record.total, self.record.every);
+        if self.record_frames {
+            let frame_every =
+                crate::record::start(&self.config, &mut self.cell.sim.world, total, every).map_err(RunError::Record)?;
+            if self.progress && frame_every > 0 {
+                eprintln!("recording a frame every {frame_every} steps (samples every {every})");
+            }
+        }
+        self.open_files()?;
+        let mut bar = Progress::new(self.progress);
+        let shear_start = Instant::now();
+        let time_before = self.record.shear_time;
+        let mut ending = Ending::Completed;
+        while steps < total {
+            if self.stopping(stop) {
+                ending = Ending::Interrupted;
+                break;
+            }
+            // Up to the next sample in one call (the engine synchronises at its end).
+            let chunk = (every - steps % every).min(total - steps);
+            self.cell.sim.run(chunk);
+            steps += chunk;
+            self.record.stage = Stage::Shearing { steps };
+            self.record.shear_time = time_before + shear_start.elapsed().as_secs_f64();
+            if steps % every == 0 {
+                let s = self.sample()?;
+                if self.guard() {
+                    ending = Ending::Failed;
+                    break;
+                }
+                bar.tick("shear", steps, total, grains, &format!("γ {:.4}  F_s/F_n {:.3}", s.strain, s.friction));
+                if self.checkpoint_due() {
+                    self.save_checkpoint()?;
+                }
+            }
+        }
+        if self.progress {
+            eprintln!();
+        }
+        Ok(ending)
+    }
+
+    /// Record the sample just measured: a series row, the layer profiles, the polar
+    /// distributions' averages.
+    fn sample(&mut self) -> Result<MacroSample, RunError> {
+        let w = &self.cell.sim.world;
+        let s = *w.resource::<MacroSample>();
+        let r = row(&s, w.resource::<MicroTensors>());
+        let ls = w.resource::<LayerSeries>().clone();
+        let series_path = self.out.join("series.csv");
+        if let Some(series) = self.series.as_mut() {
+            io(&series_path, series.push(&r))?;
+        }
+        let layers_path = self.out.join("layers.csv");
+        if let Some(layers) = self.layers.as_mut() {
+            io(&layers_path, layers.push(s.step, s.strain, &ls))?;
+        }
+        self.record.samples.push(r.to_vec());
+        self.record.layers.push((s.step, s.strain, ls));
+        if self.record.initial_polar.is_none() {
+            self.record.initial_polar = Some(self.cell.sim.world.resource::<PolarDistributions>().clone());
+        }
+        if !self.record.steady_started && s.strain >= self.config.steady_from {
+            // The steady-state averages start with this sample.
+            self.record.steady_started = true;
+            let mut p = self.cell.sim.world.resource_mut::<PolarDistributions>();
+            let (b, o) = (p.branch.clone(), p.orientation.clone());
+            p.clear_averages();
+            p.branch_average.add(&b);
+            p.orientation_average.add(&o);
+        }
+        Ok(s)
+    }
+
+    /// Close the recordings, write the distributions, the summary, the end packing and the
+    /// checkpoint (not after a blow-up).
+    fn finish(&mut self, ending: Ending, grains: usize) -> Result<RunOutcome, RunError> {
+        let (recording, record_error) = match crate::record::finish(&mut self.cell.sim.world) {
+            Ok(stats) => (stats, None),
+            Err(e) => (Vec::new(), Some(e)),
+        };
+        let out = self.out.clone();
+        self.record.ending = Some(ending);
+        let state_hash = format!("{:016x}", self.cell.sim.state_hash());
+        let w = &self.cell.sim.world;
+        let last_polar = w.resource::<PolarDistributions>().clone();
+        io(&out, write_polar(&out, self.record.initial_polar.as_ref().unwrap_or(&last_polar), &last_polar))?;
+        io(&out, write_rotation_pdf(&out, w.resource::<RotationDistribution>()))?;
+        let lr = w.resource::<LayerRotation>();
+        let band = io(&out, write_profile(&out, lr))?.map(|b| (b.width, b.lower, b.upper));
+        let band_signed = if lr.profile.increments > 0 { lr.profile.band_width_signed() } else { None }
+            .map(|b| (b.width, b.lower, b.upper));
+        let profile_entries = (lr.profile.entries(), lr.profile.increments);
+        let samples = self.record.rows();
+        let steps = match self.record.stage {
+            Stage::Shearing { steps } => steps,
+            Stage::Settling { .. } => 0,
+        };
+        let wall_time = self.record.wall_time + self.session.elapsed().as_secs_f64();
+        let outcome = RunOutcome {
+            band,
+            band_signed,
+            profile_entries,
+            start: self.record.start.unwrap_or_default(),
+            ending,
+            steady_state: steady_state(&samples, self.config.steady_from),
+            samples,
+            steps,
+            settle_steps: self.record.settle_steps,
+            dt: self.cell.sim.clock().dt,
+            wall_time,
+            particle_steps_per_second: steps as f64 * grains as f64 / self.record.shear_time.max(1e-9),
+            grains,
+            free_grains: w.resource::<MicroTensors>().grains,
+            width: w.resource::<ShearGeometry>().width,
+            layers: self.record.layers.iter().map(|(_, g, l)| (*g, l.clone())).collect(),
+            threads: self.cell.sim.threads(),
+            pipeline: self.cell.sim.pipeline_name(),
+            h0: self.record.h0,
+            diagnostics: format!("{:?}", self.cell.sim.diagnostics()),
+            recording,
+            failure: self.failure.clone(),
+            state_hash,
+        };
+        super::outcome::write_summary(&self.config, &outcome, &out)?;
+        let packing = super::resume::end_packing(&mut self.cell, &self.config, self.sample);
+        let packing_path = out.join("packing_end.json");
+        packing.write(&packing_path).map_err(|e| RunError::Checkpoint(format!("{}: {e}", packing_path.display())))?;
+        if ending != Ending::Failed {
+            self.save_checkpoint()?;
+        }
+        match record_error {
+            Some(e) => Err(RunError::Record(e)),
+            None => Ok(outcome),
+        }
     }
 }
 
 /// Run the shear experiment on `packing`, writing into `out`. `progress`: report on stderr.
 pub fn run_shear(config: &ShearConfig, packing: &Packing, out: &Path, progress: bool) -> Result<RunOutcome, RunError> {
-    config.validate().map_err(RunError::Config)?;
-    let wall_start = Instant::now();
-    io(out, std::fs::create_dir_all(out))?;
-    let config_path = out.join("config.toml");
-    io(&config_path, std::fs::write(&config_path, config.to_toml_for(packing)))?;
-    let mut cell = build_shear_cell(config, packing).map_err(RunError::Setup)?;
-    let grains = packing.grains.len();
-    let dt = cell.sim.clock().dt;
-
-    // 1. Settle under F_n, no shear (see `super::settle`).
-    let mut bar = Progress { enabled: progress, start: Instant::now(), last: Instant::now() };
-    let settle_max = config.settle_steps;
-    let mut settle = super::settle::settle(
-        &mut cell,
-        config,
-        |steps, status| bar.tick("settling", steps, settle_max, grains, &status),
-        interrupted,
-    );
-    set_friction(&mut cell, config.friction);
-    cell.sim.world.resource_mut::<SimParams>().background_damping = config.background_damping;
-    let start = measure_start(&mut cell);
-    settle += 1;
-    {
-        // Nothing measured while settling belongs to the shear phase's profile.
-        let mut lr = cell.sim.world.resource_mut::<LayerRotation>();
-        lr.snapshot = None;
-        lr.profile.clear();
-    }
-
-    // 2. Shear.
-    let (y_bottom, y_top) = current_layers(&mut cell);
-    let h0 = y_top - y_bottom;
-    RotationReference::capture(&mut cell.sim.world);
-    let sense = cell.sim.world.resource::<ShearGeometry>().sense;
-    let shear_origin = {
-        let w = &cell.sim.world;
-        sense * (w.get::<Wall>(cell.top).unwrap().displacement.x - w.get::<Wall>(cell.bottom).unwrap().displacement.x)
-    };
-    {
-        let mut g = cell.sim.world.resource_mut::<ShearGeometry>();
-        g.h0 = h0;
-        g.shear_origin = shear_origin;
-    }
-    cell.sim.world.get_mut::<Wall>(cell.top).unwrap().x = AxisControl::Velocity(0.5 * sense * config.velocity);
-    cell.sim.world.get_mut::<Wall>(cell.bottom).unwrap().x = AxisControl::Velocity(-0.5 * sense * config.velocity);
-    let total = (config.strain * h0 / (config.velocity * dt)).ceil() as u64;
-    let every = if config.every > 0 { config.every } else { (total / 500).max(1) };
-    cell.sim.world.insert_resource(MeasureEvery(every));
-    let frame_every = crate::record::start(config, &mut cell.sim.world, total, every).map_err(RunError::Record)?;
-    if progress && frame_every > 0 {
-        eprintln!("recording a frame every {frame_every} steps (samples every {every})");
-    }
-    let series_path = out.join("series.csv");
-    let mut writer = io(&series_path, SeriesWriter::create(&series_path))?;
-    let layers_path = out.join("layers.csv");
-    let mut layers_writer = io(&layers_path, LayersWriter::create(&layers_path))?;
-    let mut layer_samples: Vec<(f64, LayerSeries)> = Vec::new();
-    let mut samples: Vec<Row> = Vec::new();
-    let mut initial_polar: Option<PolarDistributions> = None;
-    let mut steady_started = false;
-    let mut bar = Progress { enabled: progress, start: Instant::now(), last: Instant::now() };
-    let shear_start = Instant::now();
-    let mut steps = 0u64;
-    let mut ending = Ending::Completed;
-    while steps < total {
-        if interrupted() {
-            ending = Ending::Interrupted;
-            break;
-        }
-        // Up to the next sample in one call (the engine synchronises at its end).
-        let chunk = (every - steps % every).min(total - steps);
-        cell.sim.run(chunk);
-        steps += chunk;
-        if steps % every == 0 {
-            let s = *cell.sim.world.resource::<MacroSample>();
-            let r = row(&s, cell.sim.world.resource::<MicroTensors>());
-            io(&series_path, writer.push(&r))?;
-            samples.push(r);
-            let ls = cell.sim.world.resource::<LayerSeries>().clone();
-            io(&layers_path, layers_writer.push(s.step, s.strain, &ls))?;
-            layer_samples.push((s.strain, ls));
-            if initial_polar.is_none() {
-                initial_polar = Some(cell.sim.world.resource::<PolarDistributions>().clone());
-            }
-            if !steady_started && s.strain >= config.steady_from {
-                // The steady-state averages start with this sample.
-                steady_started = true;
-                let mut p = cell.sim.world.resource_mut::<PolarDistributions>();
-                let (b, o) = (p.branch.clone(), p.orientation.clone());
-                p.clear_averages();
-                p.branch_average.add(&b);
-                p.orientation_average.add(&o);
-            }
-            if cell.sim.diagnostics().failed() {
-                ending = Ending::Failed;
-                break;
-            }
-            bar.tick("shear", steps, total, grains, &format!("γ {:.4}  F_s/F_n {:.3}", s.strain, s.friction));
-        }
-    }
-    if progress {
-        eprintln!();
-    }
-    let shear_time = shear_start.elapsed().as_secs_f64();
-    let (recording, record_error) = match crate::record::finish(&mut cell.sim.world) {
-        Ok(stats) => (stats, None),
-        Err(e) => (Vec::new(), Some(e)),
-    };
-    let w = &cell.sim.world;
-    let last_polar = w.resource::<PolarDistributions>().clone();
-    io(out, write_polar(out, initial_polar.as_ref().unwrap_or(&last_polar), &last_polar))?;
-    io(out, write_rotation_pdf(out, w.resource::<RotationDistribution>()))?;
-    let lr = w.resource::<LayerRotation>();
-    let band = io(out, write_profile(out, lr))?.map(|b| (b.width, b.lower, b.upper));
-    let band_signed = if lr.profile.increments > 0 { lr.profile.band_width_signed() } else { None }
-        .map(|b| (b.width, b.lower, b.upper));
-    let profile_entries = (lr.profile.entries(), lr.profile.increments);
-    let outcome = RunOutcome {
-        band,
-        band_signed,
-        profile_entries,
-        start,
-        ending,
-        steady_state: steady_state(&samples, config.steady_from),
-        samples,
-        steps,
-        settle_steps: settle,
-        dt,
-        wall_time: wall_start.elapsed().as_secs_f64(),
-        particle_steps_per_second: steps as f64 * grains as f64 / shear_time.max(1e-9),
-        grains,
-        free_grains: w.resource::<MicroTensors>().grains,
-        width: w.resource::<ShearGeometry>().width,
-        layers: layer_samples,
-        threads: cell.sim.threads(),
-        pipeline: cell.sim.pipeline_name(),
-        h0,
-        diagnostics: format!("{:?}", cell.sim.diagnostics()),
-        recording,
-    };
-    write_summary(config, &outcome, out)?;
-    match record_error {
-        Some(e) => Err(RunError::Record(e)),
-        None => Ok(outcome),
-    }
-}
-
-#[derive(Serialize)]
-struct Band {
-    /// Width of the region where the rotation profile exceeds 80 % of its peak, fraction of h.
-    width: f64,
-    lower: f64,
-    upper: f64,
-    note: &'static str,
-}
-
-#[derive(Serialize)]
-struct Summary<'a> {
-    version: &'static str,
-    ending: &'a Ending,
-    shear_band: Option<Band>,
-    shear_band_signed: Option<Band>,
-    start: &'a StartState,
-    steady_state_window: String,
-    steady_state: &'a BTreeMap<String, MeanError>,
-    samples: usize,
-    steps: u64,
-    settle_steps: u64,
-    dt: f64,
-    h0: f64,
-    width: f64,
-    grains: usize,
-    threads: usize,
-    pipeline: &'static str,
-    wall_time: f64,
-    particle_steps_per_second: f64,
-    diagnostics: &'a str,
-    recording: &'a [crate::record::RecordStats],
-}
-
-fn write_summary(config: &ShearConfig, o: &RunOutcome, out: &Path) -> Result<(), RunError> {
-    let s = Summary {
-        version: env!("CARGO_PKG_VERSION"),
-        ending: &o.ending,
-        shear_band: o.band.map(|(width, lower, upper)| Band {
-            width,
-            lower,
-            upper,
-            note: "profile.csv rotation_per_strain: mean |Δθ|/Δγ per layer over the completed strain increments \
-                   (profile_increment) of the steady window, layers between the wall layers' centroid lines at the \
-                   start of each increment; edges by linear interpolation between layer centres at 80 % of the peak",
-        }),
-        shear_band_signed: o.band_signed.map(|(width, lower, upper)| Band {
-            width,
-            lower,
-            upper,
-            note: "the same on signed_rotation_per_strain, turned to the sense of the net rotation",
-        }),
-        start: &o.start,
-        steady_state_window: format!(
-            "samples with strain in [{}, {}]; error = block-averaged standard error of the mean",
-            config.steady_from, config.strain
-        ),
-        steady_state: &o.steady_state,
-        samples: o.samples.len(),
-        steps: o.steps,
-        settle_steps: o.settle_steps,
-        dt: o.dt,
-        h0: o.h0,
-        width: o.width,
-        grains: o.grains,
-        threads: o.threads,
-        pipeline: o.pipeline,
-        wall_time: o.wall_time,
-        particle_steps_per_second: o.particle_steps_per_second,
-        diagnostics: &o.diagnostics,
-        recording: &o.recording,
-    };
-    let path = out.join("summary.json");
-    let text = serde_json::to_string_pretty(&s).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-    io(&path, std::fs::write(&path, text))
+    ShearRun::new(config, packing, out, progress)?.execute(&|_| false)
 }

@@ -30,15 +30,9 @@ pub const WALL_DAMPING: f64 = 5e4;
 /// Steps between updates of the wall damping force.
 pub const WALL_UPDATE: u64 = 20;
 
-/// Settle `cell` (module docs). `tick(steps, status)` is called every 100 steps (progress
-/// reporting); `stop()` is polled there too (an interrupt ends settling early). Returns the
-/// steps run. Friction and damping are left at their settling values.
-pub fn settle(
-    cell: &mut ShearCell,
-    config: &ShearConfig,
-    mut tick: impl FnMut(u64, String),
-    stop: impl Fn() -> bool,
-) -> u64 {
+/// Prepare `cell` for settling: settling friction and damping, samples every 100 steps,
+/// the top wall free in x (with `settle_lateral`).
+pub fn begin(cell: &mut ShearCell, config: &ShearConfig) {
     let world = &mut cell.sim.world;
     for m in &mut world.resource_mut::<Materials>().0 {
         m.friction = config.settling_friction();
@@ -48,35 +42,73 @@ pub fn settle(
     if config.settle_lateral {
         world.get_mut::<Wall>(cell.top).unwrap().x = AxisControl::Force(0.0);
     }
-    let mut steps = 0u64;
-    while steps < config.settle_steps && !stop() {
-        for _ in 0..100 / WALL_UPDATE {
-            damp_top_wall(cell, config);
-            cell.sim.run(WALL_UPDATE);
-        }
-        steps += 100;
-        let vy = cell.sim.world.get::<Wall>(cell.top).map_or(0.0, |w| w.velocity.y);
-        let stress = cell.sim.world.resource::<MacroSample>().stress;
-        let (rxx, ryy) = (stress[0] / config.pressure, stress[3] / config.pressure);
-        let rxy = 0.5 * (stress[1] + stress[2]) / config.pressure;
-        if config.settle_lateral {
-            let f = servo_factor(stress[0], config.pressure, config.normal_stiffness);
-            stretch_period(&mut cell.sim.world, f, config.pressure);
-        }
-        tick(steps, format!("top wall v_y {vy:.2e} m/s, σ_xx/p {rxx:.4}, σ_yy/p {ryy:.4}, σ_xy/p {rxy:+.4}"));
-        let tol = config.settle_stress_tolerance;
-        let lateral_ok =
-            !config.settle_lateral || ((rxx - 1.0).abs() <= tol && (ryy - 1.0).abs() <= tol && rxy.abs() <= tol);
-        if vy.abs() < config.settle_velocity * config.velocity && lateral_ok && steps >= 1000 {
-            break;
-        }
+}
+
+/// Whether settling goes on after 100 more steps.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Settling {
+    /// Not yet settled: a status line for the progress report.
+    Going(String),
+    /// Settled by the criterion of the module docs.
+    Settled,
+}
+
+/// Advance the settle by 100 steps; `steps` is the number done before. The state between
+/// calls is all in the simulation, so a settle resumed from a checkpoint continues exactly.
+pub fn advance(cell: &mut ShearCell, config: &ShearConfig, steps: u64) -> Settling {
+    for _ in 0..100 / WALL_UPDATE {
+        damp_top_wall(cell, config);
+        cell.sim.run(WALL_UPDATE);
     }
-    // Back to the shear phase's wall control: F_n alone in y, at rest in x.
+    let steps = steps + 100;
+    let vy = cell.sim.world.get::<Wall>(cell.top).map_or(0.0, |w| w.velocity.y);
+    let stress = cell.sim.world.resource::<MacroSample>().stress;
+    let (rxx, ryy) = (stress[0] / config.pressure, stress[3] / config.pressure);
+    let rxy = 0.5 * (stress[1] + stress[2]) / config.pressure;
+    if config.settle_lateral {
+        let f = servo_factor(stress[0], config.pressure, config.normal_stiffness);
+        stretch_period(&mut cell.sim.world, f, config.pressure);
+    }
+    let tol = config.settle_stress_tolerance;
+    let lateral_ok =
+        !config.settle_lateral || ((rxx - 1.0).abs() <= tol && (ryy - 1.0).abs() <= tol && rxy.abs() <= tol);
+    if vy.abs() < config.settle_velocity * config.velocity && lateral_ok && steps >= 1000 {
+        Settling::Settled
+    } else {
+        Settling::Going(format!("top wall v_y {vy:.2e} m/s, σ_xx/p {rxx:.4}, σ_yy/p {ryy:.4}, σ_xy/p {rxy:+.4}"))
+    }
+}
+
+/// End the settle: the shear phase's wall control (F_n alone in y, at rest in x). Friction
+/// and damping are left at their settling values.
+pub fn finish(cell: &mut ShearCell) {
     let normal_force = cell.sim.world.resource::<super::ShearGeometry>().normal_force;
     let mut top = cell.sim.world.get_mut::<Wall>(cell.top).unwrap();
     top.y = AxisControl::Force(-normal_force);
     top.x = AxisControl::Velocity(0.0);
     top.velocity.x = 0.0;
+}
+
+/// Settle `cell` in one go (module docs): [`begin`], [`advance`] until settled, `stop()`
+/// or `settle_steps`, [`finish`]. `tick(steps, status)` is called every 100 steps. Returns
+/// the steps run.
+pub fn settle(
+    cell: &mut ShearCell,
+    config: &ShearConfig,
+    mut tick: impl FnMut(u64, String),
+    stop: impl Fn() -> bool,
+) -> u64 {
+    begin(cell, config);
+    let mut steps = 0u64;
+    while steps < config.settle_steps && !stop() {
+        let status = advance(cell, config, steps);
+        steps += 100;
+        match status {
+            Settling::Going(s) => tick(steps, s),
+            Settling::Settled => break,
+        }
+    }
+    finish(cell);
     steps
 }
 

@@ -166,6 +166,13 @@ pub fn build_shear_cell_with(
         shear_origin: 0.0,
         sense: if config.top_moves_positive_x { 1.0 } else { -1.0 },
     };
+    install_measurements(&mut b, config, &geometry);
+    let sim = b.build().map_err(SetupError::Build)?;
+    Ok(ShearCell { sim, top: top_wall, bottom: bottom_wall, geometry })
+}
+
+/// The shear cell's measurements (macroscopic, micro-mechanical, per-layer) and the recorder.
+fn install_measurements(b: &mut SimulationBuilder, config: &ShearConfig, geometry: &ShearGeometry) {
     b.world.insert_resource(geometry.clone());
     b.add_plugin(ShearMeasurePlugin);
     b.add_plugin(MicroMeasurePlugin {
@@ -183,6 +190,27 @@ pub fn build_shear_cell_with(
             .in_set(StepSet::Measure),
     );
     b.add_plugin(crate::record::RecordPlugin);
-    let sim = b.build().map_err(SetupError::Build)?;
+}
+
+/// Rebuild a shear cell from a saved `state` (see [`crate::state`]): `top` and `bottom` are the
+/// indices of the walls in `state.walls`; `geometry` is the saved [`ShearGeometry`] (its
+/// entities are replaced by the rebuilt walls'). The clock is restored; the measurement
+/// resources are the plugins' fresh ones (the caller restores saved ones).
+pub fn rebuild_shear_cell(
+    config: &ShearConfig,
+    state: &crate::state::SimState,
+    top: usize,
+    bottom: usize,
+    mut geometry: ShearGeometry,
+) -> Result<ShearCell, String> {
+    let (mut b, walls) = state.builder_with_walls().map_err(|e| e.to_string())?;
+    let (Some(&top_wall), Some(&bottom_wall)) = (walls.get(top), walls.get(bottom)) else {
+        return Err(format!("the state has {} walls; the cell's are number {top} and {bottom}", walls.len()));
+    };
+    geometry.top = top_wall;
+    geometry.bottom = bottom_wall;
+    install_measurements(&mut b, config, &geometry);
+    let mut sim = b.build().map_err(|e| e.to_string())?;
+    state.restore_clock(&mut sim);
     Ok(ShearCell { sim, top: top_wall, bottom: bottom_wall, geometry })
 }

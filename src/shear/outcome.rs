@@ -1,0 +1,182 @@
+//! What a shear run reports: how it ended ([`Ending`]), the state when shearing began
+//! ([`StartState`]), everything it measured ([`RunOutcome`]) and `summary.json`.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use super::config::ShearConfig;
+use super::layers::LayerSeries;
+use super::run::RunError;
+use super::series::{MeanError, Row};
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Ending {
+    /// Reached the end strain.
+    Completed,
+    /// Stopped by SIGINT (Ctrl-C), SIGTERM or SIGHUP; the checkpoint holds the state at the
+    /// stop and `polydem resume` continues.
+    Interrupted,
+    /// Stopped by the blow-up guard ([`super::guard`]); the last good checkpoint is kept.
+    Failed,
+}
+
+/// What a run did.
+#[derive(Clone, Debug)]
+pub struct RunOutcome {
+    /// How it ended.
+    pub ending: Ending,
+    /// Rows of the series (columns as in [`super::series::COLUMNS`]).
+    pub samples: Vec<Row>,
+    /// Shear-band width, fraction of h, with its lower and upper edges (y/h), of the
+    /// `|Δθ|/Δγ` profile.
+    pub band: Option<(f64, f64, f64)>,
+    /// The same for the signed profile (turned to the sense of the net rotation).
+    pub band_signed: Option<(f64, f64, f64)>,
+    /// Profile entries (grain × increment) and completed increments.
+    pub profile_entries: (u64, u64),
+    /// The state when shearing began.
+    pub start: StartState,
+    /// Steady-state statistics per column.
+    pub steady_state: BTreeMap<String, MeanError>,
+    /// Steps of the shear phase.
+    pub steps: u64,
+    /// Steps of the settling phase.
+    pub settle_steps: u64,
+    /// Time step, s.
+    pub dt: f64,
+    /// Wall time of the whole run, s.
+    pub wall_time: f64,
+    /// Particle-steps per second over the shear phase.
+    pub particle_steps_per_second: f64,
+    /// Grains in the cell.
+    pub grains: usize,
+    /// Free grains (not in a wall layer).
+    pub free_grains: usize,
+    /// Period L of the cell during shear (after the lateral servo of the settle), m.
+    pub width: f64,
+    /// Per-layer profiles of every sample, with its strain (`layers.csv`).
+    pub layers: Vec<(f64, LayerSeries)>,
+    /// Worker threads.
+    pub threads: usize,
+    /// Implementation of the step: `"engine"` or `"reference"` ([`crate::engine`]).
+    pub pipeline: &'static str,
+    /// h₀, m.
+    pub h0: f64,
+    /// Time-step failures recorded.
+    pub diagnostics: String,
+    /// The recordings written (rrd first, then vtk), with their cost and size.
+    pub recording: Vec<crate::record::RecordStats>,
+    /// Why the blow-up guard stopped the run.
+    pub failure: Option<String>,
+    /// [`crate::simulation::Simulation::state_hash`] of the end state (hexadecimal).
+    pub state_hash: String,
+}
+
+/// The state of the cell when shearing begins (after settling, walls at rest).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StartState {
+    /// σ_xx/σ_yy of the Rothenburg–Selvadurai stress (1 for an isotropic state).
+    pub stress_ratio: f64,
+    /// The paper's C_m = tr F over all free grains.
+    pub coordination: f64,
+    /// Contacts per free grain with at least two contacts.
+    pub coordination_no_rattlers: f64,
+    /// σ_yy, N/m (the imposed p in statics).
+    pub stress_yy: f64,
+    /// σ_xy (symmetric part), N/m.
+    pub stress_xy: f64,
+    /// Void ratio e.
+    pub void_ratio: f64,
+    /// Height h between the wall layers' centroid lines, m.
+    pub height: f64,
+    /// Normal force of the grains on the top wall, N.
+    pub normal_force: f64,
+    /// Distance between the wall layers' inner contact surfaces (σ's V = L h_σ), m.
+    pub stress_height: f64,
+    /// Kinetic energy of the free grains, J.
+    pub kinetic_energy: f64,
+}
+
+#[derive(Serialize)]
+struct Band {
+    /// Width of the region where the rotation profile exceeds 80 % of its peak, fraction of h.
+    width: f64,
+    lower: f64,
+    upper: f64,
+    note: &'static str,
+}
+
+#[derive(Serialize)]
+struct Summary<'a> {
+    version: &'static str,
+    ending: &'a Ending,
+    shear_band: Option<Band>,
+    shear_band_signed: Option<Band>,
+    start: &'a StartState,
+    steady_state_window: String,
+    steady_state: &'a BTreeMap<String, MeanError>,
+    samples: usize,
+    steps: u64,
+    settle_steps: u64,
+    dt: f64,
+    h0: f64,
+    width: f64,
+    grains: usize,
+    threads: usize,
+    pipeline: &'static str,
+    wall_time: f64,
+    particle_steps_per_second: f64,
+    diagnostics: &'a str,
+    failure: Option<&'a str>,
+    state_hash: &'a str,
+    recording: &'a [crate::record::RecordStats],
+}
+
+/// Write `summary.json` into `out`.
+pub fn write_summary(config: &ShearConfig, o: &RunOutcome, out: &Path) -> Result<(), RunError> {
+    let s = Summary {
+        version: env!("CARGO_PKG_VERSION"),
+        ending: &o.ending,
+        shear_band: o.band.map(|(width, lower, upper)| Band {
+            width,
+            lower,
+            upper,
+            note: "profile.csv rotation_per_strain: mean |Δθ|/Δγ per layer over the completed strain increments \
+                   (profile_increment) of the steady window, layers between the wall layers' centroid lines at the \
+                   start of each increment; edges by linear interpolation between layer centres at 80 % of the peak",
+        }),
+        shear_band_signed: o.band_signed.map(|(width, lower, upper)| Band {
+            width,
+            lower,
+            upper,
+            note: "the same on signed_rotation_per_strain, turned to the sense of the net rotation",
+        }),
+        start: &o.start,
+        steady_state_window: format!(
+            "samples with strain in [{}, {}]; error = block-averaged standard error of the mean",
+            config.steady_from, config.strain
+        ),
+        steady_state: &o.steady_state,
+        samples: o.samples.len(),
+        steps: o.steps,
+        settle_steps: o.settle_steps,
+        dt: o.dt,
+        h0: o.h0,
+        width: o.width,
+        grains: o.grains,
+        threads: o.threads,
+        pipeline: o.pipeline,
+        wall_time: o.wall_time,
+        particle_steps_per_second: o.particle_steps_per_second,
+        diagnostics: &o.diagnostics,
+        failure: o.failure.as_deref(),
+        state_hash: &o.state_hash,
+        recording: &o.recording,
+    };
+    let path = out.join("summary.json");
+    let text = serde_json::to_string_pretty(&s).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+    crate::checkpoint::write_atomic(&path, text.as_bytes()).map_err(|e| RunError::Io(path.clone(), e))
+}
