@@ -3,6 +3,7 @@
 
 mod common;
 
+mod checkpoint;
 mod cli;
 mod collisions;
 mod conservation;
@@ -12,6 +13,7 @@ mod friction;
 mod fuzz_geometry;
 mod geometry;
 mod invariance;
+mod kill;
 mod layer_profiles;
 mod micro;
 mod paper_measures;

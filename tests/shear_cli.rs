@@ -118,7 +118,8 @@ fn ctrl_c_stops_cleanly_with_the_outputs_written() {
     // SAFETY: sending SIGINT to our own child process.
     unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
     let status = child.wait().unwrap();
-    assert!(status.success(), "exit status {status:?}");
+    assert_eq!(status.code(), Some(3), "exit status {status:?}: 3 = stopped by a signal, checkpoint written");
+    assert!(out.join("checkpoint.cbor").exists(), "the stop writes a checkpoint");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["ending"], "interrupted");

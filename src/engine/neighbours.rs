@@ -113,20 +113,25 @@ pub fn build_list(
     }
     let small = n - scratch.large.len();
     let h = 2.0 * r_max + skin;
-    let grid = if small > 0 && lo.is_finite() && hi.is_finite() && h > 0.0 {
-        let extent = hi - lo;
+    let extent = hi - lo;
+    let grid = if small > 0 && extent.is_finite() && h > 0.0 && h.is_finite() {
         let (x0, nx, wx) = match periodic {
-            Some(p) => {
-                let nx = (p.width / h).floor() as usize;
-                (p.x_min, nx, if nx > 0 { p.width / nx as f64 } else { h })
-            }
-            None => (lo.x, (extent.x / h).floor() as usize + 1, h),
+            Some(p) => (p.x_min, (p.width / h).floor(), h),
+            None => (lo.x, (extent.x / h).floor() + 1.0, h),
         };
-        let ny = (extent.y / h).floor() as usize + 1;
+        let ny = (extent.y / h).floor() + 1.0;
         // A periodic row of fewer than three cells would meet itself in the stencil, and a
-        // far-flung grain must not blow up the grid: test all pairs directly then.
-        let ok = (periodic.is_none() || nx >= 3) && (nx as f64) * (ny as f64) <= (4 * small).max(16) as f64;
-        ok.then_some((x0, nx, wx, ny))
+        // far-flung grain (or a state gone non-finite) must not blow up the grid: test all
+        // pairs directly then. The counts are checked as reals, before any conversion.
+        let ok = (periodic.is_none() || nx >= 3.0) && nx * ny <= (4 * small).max(16) as f64;
+        ok.then(|| {
+            let (nx, ny) = (nx as usize, ny as usize);
+            let wx = match periodic {
+                Some(p) => p.width / nx as f64,
+                None => wx,
+            };
+            (x0, nx, wx, ny)
+        })
     } else {
         None
     };

@@ -210,7 +210,10 @@ pub fn measure_micro(
     let mut points: Vec<Vec<DVec2>> = vec![Vec::new(); n];
     let mut n_contacts = 0;
     polar.branch.clear();
-    for (pair, geom) in &contacts {
+    // In pair-id order: the per-grain sums must not depend on the entities' storage order.
+    let mut by_pair: Vec<_> = contacts.iter().collect();
+    by_pair.sort_unstable_by_key(|(p, _)| crate::tables::pair_key(p.id_i, p.id_j));
+    for (pair, geom) in by_pair {
         let (i, j) = (pair.slot_i as usize, pair.slot_j as usize);
         if i >= n || j >= n {
             continue;

@@ -59,8 +59,10 @@ fn likely_cause(cell: &mut ShearCell, config: &ShearConfig) -> String {
     let inertial = config.velocity / (cell.geometry.h0.max(d)) * d * (density / config.pressure).sqrt();
     if fraction < 10.0 {
         format!(
-            "the time step is too large for the stiffness: Δt = {dt:.3e} s is t_c/{fraction:.1} with t_c = {t_c:.3e} s \
-             (the default is t_c/50); choose a smaller --dt"
+            "the time step is too large for the stiffness: Δt = {dt:.3e} s is {:.3} t_c with t_c = {t_c:.3e} s (the \
+             default is t_c/50 = {:.3e} s); choose a smaller --dt",
+            dt / t_c,
+            t_c / 50.0
         )
     } else if inertial > 0.1 {
         format!(

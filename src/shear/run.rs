@@ -508,10 +508,12 @@ impl ShearRun {
             state_hash,
         };
         super::outcome::write_summary(&self.config, &outcome, &out)?;
-        let packing = super::resume::end_packing(&mut self.cell, &self.config, self.sample);
-        let packing_path = out.join("packing_end.json");
-        packing.write(&packing_path).map_err(|e| RunError::Checkpoint(format!("{}: {e}", packing_path.display())))?;
         if ending != Ending::Failed {
+            let packing = super::resume::end_packing(&mut self.cell, &self.config, self.sample);
+            let packing_path = out.join("packing_end.json");
+            packing
+                .write(&packing_path)
+                .map_err(|e| RunError::Checkpoint(format!("{}: {e}", packing_path.display())))?;
             self.save_checkpoint()?;
         }
         match record_error {

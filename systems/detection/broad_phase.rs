@@ -159,7 +159,7 @@ pub fn cell_list_broad_phase(
         }
     }
     let small_count = n - g.large.len();
-    if small_count > 0 && lo.is_finite() && hi.is_finite() {
+    if small_count > 0 && (hi - lo).is_finite() {
         let mut h = (2.0 * r_max).max(f64::MIN_POSITIVE);
         // Keep the grid at most ~4 cells per grain (a far-flung grain must not blow it up).
         let extent = (hi - lo).max(DVec2::splat(h));

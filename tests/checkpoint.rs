@@ -1,0 +1,211 @@
+//! Checkpoints of the shear run, against the run that never stopped (the reference is the
+//! straight run's own files, compared byte for byte; wall times excepted):
+//! * stopped while shearing, or while settling, and resumed: every output file identical;
+//! * a finished run extended to a larger strain: identical to the run made to that strain;
+//! * a branch with unchanged options: its series continues the straight run's exactly;
+//! * the end state as a packing file reads back and builds a shear cell;
+//! * a damaged or missing checkpoint is refused by name.
+
+use polydem::sample::Packing;
+use polydem::shear::checkpoint::{FILE_NAME, ShearCheckpoint, Stage};
+use polydem::shear::resume::{ResumeOptions, change_time_step};
+use polydem::shear::run::{Ending, ShearRun};
+use polydem::shear::{RunOutcome, ShearConfig, build_shear_cell, run_shear};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("polydem-checkpoint-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn packing() -> Packing {
+    crate::common::shrunk_tessellation(200, 20.0, 10.0, 4, 0.9)
+}
+
+/// Fast dense flow of the small cell, sampled every 20 steps, short settle.
+fn config(strain: f64) -> ShearConfig {
+    ShearConfig {
+        velocity: 1.6,
+        strain,
+        steady_from: 0.0,
+        every: 20,
+        settle_steps: 2000,
+        threads: 1,
+        checkpoint_every: 0.0,
+        profile_increment: 0.01,
+        ..ShearConfig::default()
+    }
+}
+
+const STRAIN: f64 = 0.03;
+
+/// The run that never stopped.
+fn straight() -> &'static (RunOutcome, PathBuf) {
+    static RUN: OnceLock<(RunOutcome, PathBuf)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let dir = tmp("straight");
+        let o = run_shear(&config(STRAIN), &packing(), &dir, false).expect("run");
+        assert_eq!(o.ending, Ending::Completed);
+        (o, dir)
+    })
+}
+
+const FILES: [&str; 9] = [
+    "config.toml",
+    "series.csv",
+    "layers.csv",
+    "profile.csv",
+    "polar_branch.csv",
+    "polar_orientation.csv",
+    "rotation_pdf.csv",
+    "packing_end.json",
+    "summary.json",
+];
+
+/// `summary.json` without the wall-clock entries.
+fn summary_less_wall_time(dir: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let m = v.as_object_mut().unwrap();
+    m.remove("wall_time");
+    m.remove("particle_steps_per_second");
+    v
+}
+
+fn assert_same_files(a: &Path, b: &Path) {
+    for f in FILES {
+        if f == "summary.json" {
+            assert_eq!(summary_less_wall_time(a), summary_less_wall_time(b), "summary.json differs");
+        } else {
+            let (x, y) = (std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap());
+            assert!(x == y, "{f} differs between {} and {}", a.display(), b.display());
+        }
+    }
+}
+
+fn stopped_then_resumed(name: &str, stop: &dyn Fn(&Stage) -> bool) -> PathBuf {
+    let dir = tmp(name);
+    let mut run = ShearRun::new(&config(STRAIN), &packing(), &dir, false).unwrap();
+    let o = run.execute(&|r| stop(&r.stage)).unwrap();
+    assert_eq!(o.ending, Ending::Interrupted);
+    let saved = ShearCheckpoint::load(&dir).unwrap();
+    assert!(stop(&saved.run.stage), "the checkpoint holds the stage of the stop: {:?}", saved.run.stage);
+    let o = ShearRun::resume(&dir, &ResumeOptions::default(), false).unwrap().execute(&|_| false).unwrap();
+    assert_eq!(o.ending, Ending::Completed);
+    dir
+}
+
+#[test]
+fn a_run_stopped_while_shearing_resumes_bit_for_bit() {
+    let (o, reference) = straight();
+    let half = o.steps / 2;
+    let dir = stopped_then_resumed("shearing", &|s| matches!(s, Stage::Shearing { steps } if *steps >= half));
+    assert_same_files(reference, &dir);
+    assert!(o.samples.len() > 50, "{} samples", o.samples.len());
+}
+
+#[test]
+fn a_run_stopped_while_settling_resumes_bit_for_bit() {
+    let (_, reference) = straight();
+    let dir = stopped_then_resumed("settling", &|s| matches!(s, Stage::Settling { steps } if *steps >= 500));
+    assert_same_files(reference, &dir);
+}
+
+#[test]
+fn a_finished_run_extended_equals_the_run_to_the_larger_strain() {
+    let (_, reference) = straight();
+    let dir = tmp("extended");
+    let o = run_shear(&config(STRAIN / 2.0), &packing(), &dir, false).unwrap();
+    assert_eq!(o.ending, Ending::Completed);
+    // Resuming a completed run without a larger strain is refused.
+    let e = ShearRun::resume(&dir, &ResumeOptions::default(), false).err().expect("refused");
+    assert!(e.to_string().contains("completed"), "{e}");
+    let options = ResumeOptions { strain: Some(STRAIN), ..ResumeOptions::default() };
+    let o = ShearRun::resume(&dir, &options, false).unwrap().execute(&|_| false).unwrap();
+    assert_eq!(o.ending, Ending::Completed);
+    assert_same_files(reference, &dir);
+}
+
+#[test]
+fn a_branch_with_unchanged_options_continues_the_series_exactly() {
+    let (o, _) = straight();
+    let dir = tmp("branch-source");
+    let mut run = ShearRun::new(&config(STRAIN), &packing(), &dir, false).unwrap();
+    let third = o.steps / 3;
+    run.execute(&|r| matches!(r.stage, Stage::Shearing { steps } if steps >= third)).unwrap();
+    let saved = ShearCheckpoint::load(&dir.join(FILE_NAME)).unwrap();
+    let at = saved.run.samples.last().unwrap()[0];
+    let branch_dir = tmp("branch");
+    let b = ShearRun::branch(&dir.join(FILE_NAME), &config(STRAIN), &branch_dir, false)
+        .unwrap()
+        .execute(&|_| false)
+        .unwrap();
+    let later: Vec<_> = o.samples.iter().filter(|r| r[0] > at).collect();
+    assert!(later.len() > 20);
+    let n = later.len().min(b.samples.len()) - 1;
+    for (k, (x, y)) in later.iter().zip(&b.samples).take(n).enumerate() {
+        let (xb, yb): (Vec<u64>, Vec<u64>) =
+            (x.iter().map(|v| v.to_bits()).collect(), y.iter().map(|v| v.to_bits()).collect());
+        assert_eq!(xb, yb, "row {k} after the branch point (step {})", x[0]);
+    }
+    // A branch may not change what made the saved state.
+    let mut other = config(STRAIN);
+    other.pressure *= 2.0;
+    let e = ShearRun::branch(&dir.join(FILE_NAME), &other, &tmp("branch-bad"), false).err().expect("refused");
+    assert!(e.to_string().contains("pressure"), "{e}");
+}
+
+#[test]
+fn changing_the_time_step_rescales_the_gear_terms_exactly() {
+    use polydem::prelude::*;
+    let mut cell = build_shear_cell(&config(STRAIN), &packing()).unwrap();
+    cell.sim.run(50);
+    let before: Vec<GearHistory> = cell.sim.world.query::<&GearHistory>().iter(&cell.sim.world).cloned().collect();
+    let dt = cell.sim.clock().dt;
+    change_time_step(&mut cell, 0.5 * dt);
+    let after: Vec<GearHistory> = cell.sim.world.query::<&GearHistory>().iter(&cell.sim.world).cloned().collect();
+    assert_eq!(cell.sim.clock().dt, 0.5 * dt);
+    // r_n = Δtⁿ/n! dⁿx/dtⁿ, n = 2…5: halving Δt divides r_n by 2ⁿ (exact in binary).
+    for (b, a) in before.iter().zip(&after) {
+        for k in 0..4 {
+            let s = 0.5f64.powi(k as i32 + 2);
+            assert_eq!(a.lin[k], b.lin[k] * s);
+            assert_eq!(a.ang[k], b.ang[k] * s);
+        }
+    }
+}
+
+#[test]
+fn the_end_state_is_a_packing_the_shear_cell_reads() {
+    let (o, dir) = straight();
+    let p = Packing::read(dir.join("packing_end.json")).expect("valid packing");
+    assert_eq!(p.grains.len(), o.grains);
+    let tagged = |t: &str| p.grains.iter().filter(|g| g.wall.as_deref() == Some(t)).count();
+    assert!(tagged("top") >= 3 && tagged("bottom") >= 3, "{} top, {} bottom", tagged("top"), tagged("bottom"));
+    assert_eq!(o.grains - tagged("top") - tagged("bottom"), o.free_grains);
+    assert_eq!(p.domain.width.to_bits(), o.width.to_bits(), "the box width is the period");
+    let cell = build_shear_cell(&config(STRAIN), &p).expect("a cell from the end state");
+    assert_eq!(cell.geometry.width.to_bits(), o.width.to_bits());
+}
+
+#[test]
+fn damaged_or_missing_checkpoints_are_refused_by_name() {
+    let (_, dir) = straight();
+    let bytes = std::fs::read(dir.join(FILE_NAME)).unwrap();
+    let copy = tmp("damaged");
+    std::fs::create_dir_all(&copy).unwrap();
+    for f in ["config.toml"] {
+        std::fs::copy(dir.join(f), copy.join(f)).unwrap();
+    }
+    std::fs::write(copy.join(FILE_NAME), &bytes[..bytes.len() / 2]).unwrap();
+    let e = ShearRun::resume(&copy, &ResumeOptions::default(), false).err().expect("refused").to_string();
+    assert!(e.contains(FILE_NAME) && e.contains("truncated"), "{e}");
+    std::fs::write(copy.join(FILE_NAME), b"{\"not\": \"a checkpoint\"}").unwrap();
+    let e = ShearRun::resume(&copy, &ResumeOptions::default(), false).err().expect("refused").to_string();
+    assert!(e.contains("not a valid checkpoint"), "{e}");
+    std::fs::remove_file(copy.join(FILE_NAME)).unwrap();
+    let e = ShearRun::resume(&copy, &ResumeOptions::default(), false).err().expect("refused").to_string();
+    assert!(e.contains("no checkpoint"), "{e}");
+}
