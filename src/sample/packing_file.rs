@@ -25,8 +25,13 @@
 //! line.
 //!
 //! [`Packing::read`] validates the format name and version before anything else, then
-//! the box, then each grain: finite numbers, at least three vertices, convex,
-//! counter-clockwise, positive area, unique id. Errors name the offending grain by id and
+//! the header fields' types (each named: `seed: must be a non-negative integer, …`), the
+//! box, then each grain: field types (`vertices[3]: must be a pair [x, y] …`), finite
+//! numbers, at least three vertices, convex, counter-clockwise, positive area, unique id,
+//! a `wall` tag of `"top"`, `"bottom"` or null, inside the box (enlarged by one mean
+//! diameter); then that there are grains and that their mean area-equivalent diameter is
+//! within a factor 2 of `mean_diameter` (a unit mix-up). An empty file and a file that
+//! ends early (truncated) are reported as such. Errors name the offending grain by id and
 //! index. JSON cannot hold NaN or infinities: `serde_json` writes them as `null`, and
 //! Python's `json.dump` writes bare `NaN` / `Infinity` tokens; both are reported as a
 //! non-finite value of the grain (or header field) that holds them, by its path, e.g.
@@ -43,7 +48,7 @@ use serde_json::Value;
 use super::exact_json;
 use super::preparation::{Preparation, check_material};
 use super::tessellation::Domain;
-use crate::geometry::{Polygon, PolygonError, is_convex_ccw};
+use crate::geometry::{Polygon, PolygonError, is_convex_ccw, polygon_area};
 use crate::params::Material;
 
 /// The `format` string of a packing file.
@@ -109,6 +114,8 @@ pub enum GrainProblem {
     NonFinite(String),
     /// The vertices are not a convex counter-clockwise polygon of positive area.
     Polygon(PolygonError),
+    /// The grain lies outside the box (enlarged by one mean diameter): where it is.
+    Outside(String),
 }
 
 /// Why a packing could not be read or written.
@@ -157,6 +164,9 @@ impl std::fmt::Display for PackingError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Self::Io { path, source } => write!(f, "{}: {source}", path.display()),
+            Self::Json(e) if e.is_eof() => {
+                write!(f, "the packing JSON ends early ({e}): the file is truncated or incomplete")
+            }
             Self::Json(e) => write!(f, "invalid packing JSON: {e}"),
             Self::NotAnObject => write!(f, "packing file is not a JSON object"),
             Self::WrongFormat(s) => write!(f, "format is {s}, expected \"{FORMAT}\""),
@@ -174,6 +184,7 @@ impl std::fmt::Display for PackingError {
                     GrainProblem::Malformed(m) => write!(f, "malformed record: {m}"),
                     GrainProblem::NonFinite(field) => write!(f, "non-finite number in {field}"),
                     GrainProblem::Polygon(e) => write!(f, "{e}"),
+                    GrainProblem::Outside(m) => write!(f, "{m}"),
                 }
             }
             Self::DuplicateId { index, id, first } => {
@@ -268,6 +279,44 @@ impl Packing {
                 return Err(PackingError::DuplicateId { index, id: g.id, first: f });
             }
             first.insert(g.id, index);
+            if let Some(w) = g.wall.as_deref().filter(|w| !WALL_TAGS.contains(w)) {
+                let m = format!("wall = {w:?} is not a wall tag: must be \"top\", \"bottom\" or null");
+                return Err(bad(GrainProblem::Malformed(m)));
+            }
+        }
+        if self.grains.is_empty() {
+            return Err(PackingError::Invalid("grains is empty: a packing needs grains".into()));
+        }
+        self.check_scale()
+    }
+
+    /// The grains against the header: each grain reaches into the box (enlarged by one
+    /// mean diameter on every side), and their mean area-equivalent diameter is within a
+    /// factor 2 of `mean_diameter` (vertices and header in the same unit).
+    fn check_scale(&self) -> Result<(), PackingError> {
+        let (d, w, h) = (self.mean_diameter, self.domain.width, self.domain.height);
+        for (index, g) in self.grains.iter().enumerate() {
+            let (lo, hi) =
+                g.vertices.iter().fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+            if hi.x < -d || hi.y < -d || lo.x > w + d || lo.y > h + d {
+                let c = crate::geometry::polygon_centroid(&g.vertices);
+                let m = format!(
+                    "lies outside the box [0, {w:.4e}] × [0, {h:.4e}] m by more than a mean diameter (centroid at \
+                     ({:.4e}, {:.4e}) m)",
+                    c.x, c.y
+                );
+                return Err(PackingError::Grain { index, id: Some(g.id), problem: GrainProblem::Outside(m) });
+            }
+        }
+        let n = self.grains.len() as f64;
+        let mean =
+            self.grains.iter().map(|g| (polygon_area(&g.vertices) / std::f64::consts::FRAC_PI_4).sqrt()).sum::<f64>()
+                / n;
+        if !(mean >= 0.5 * d && mean <= 2.0 * d) {
+            return Err(PackingError::Invalid(format!(
+                "mean_diameter = {d:e} m, but the grains' mean area-equivalent diameter is {mean:e} m: they must \
+                 agree within a factor 2 (vertices and mean_diameter in metres)"
+            )));
         }
         Ok(())
     }
@@ -300,6 +349,9 @@ impl Packing {
 
     /// Parse and validate JSON text (see the module documentation).
     pub fn from_json_str(text: &str) -> Result<Self, PackingError> {
+        if text.trim().is_empty() {
+            return Err(PackingError::Invalid("the packing file is empty".into()));
+        }
         let value = exact_json::parse(text).map_err(PackingError::Json)?;
         let Value::Object(mut obj) = value else {
             return Err(PackingError::NotAnObject);
@@ -322,6 +374,7 @@ impl Packing {
         if let Some((field, v)) = find_nonfinite(&header, "") {
             return Err(PackingError::Header(field, v));
         }
+        check_header_fields(&header)?;
         let mut packing: Packing = serde_json::from_value(header).map_err(PackingError::Json)?;
         packing.grains.reserve(grains.len());
         for (index, g) in grains.into_iter().enumerate() {
@@ -330,6 +383,7 @@ impl Packing {
             if let Some((field, _)) = find_nonfinite(&g, "") {
                 return Err(bad(GrainProblem::NonFinite(field)));
             }
+            check_grain_fields(&g).map_err(|m| bad(GrainProblem::Malformed(m)))?;
             let rec = serde_json::from_value(g).map_err(|e| bad(GrainProblem::Malformed(e.to_string())))?;
             packing.grains.push(rec);
         }
@@ -379,4 +433,88 @@ fn find_nonfinite(v: &Value, path: &str) -> Option<(String, f64)> {
             .find_map(|(k, x)| find_nonfinite(x, &if path.is_empty() { k.clone() } else { format!("{path}.{k}") })),
         _ => None,
     }
+}
+
+/// The values a grain's `wall` tag may take (besides null).
+const WALL_TAGS: [&str; 2] = ["top", "bottom"];
+
+/// The JSON kind of a value, for a message.
+fn kind(v: &Value) -> String {
+    match v {
+        Value::Null => "null".into(),
+        Value::Bool(b) => format!("{b}"),
+        Value::Number(n) => format!("the number {n}"),
+        Value::String(s) => format!("the string {s:?}"),
+        Value::Array(a) => format!("an array of {}", a.len()),
+        Value::Object(_) => "an object".into(),
+    }
+}
+
+/// A pair `[x, y]` of numbers.
+fn is_pair(v: &Value) -> bool {
+    v.as_array().is_some_and(|a| a.len() == 2 && a.iter().all(Value::is_number))
+}
+
+/// Check the types of the header fields, naming the field (`seed: must be …`).
+fn check_header_fields(header: &Value) -> Result<(), PackingError> {
+    let bad = |field: &str, want: &str, v: &Value| {
+        Err(PackingError::Invalid(format!("{field}: must be {want}, found {}", kind(v))))
+    };
+    for field in ["box", "mean_diameter", "density", "seed"] {
+        let Some(v) = header.get(field) else {
+            return Err(PackingError::Invalid(format!("missing field `{field}` in the header")));
+        };
+        match field {
+            "box" if !v.is_object() => return bad(field, "an object {width, height, periodic_x, periodic_y}", v),
+            "box" => {
+                serde_json::from_value::<Domain>(v.clone()).map_err(|e| PackingError::Invalid(format!("box: {e}")))?;
+            }
+            "seed" if !v.is_u64() => return bad(field, "a non-negative integer", v),
+            "mean_diameter" | "density" if !v.is_number() => return bad(field, "a number", v),
+            _ => {}
+        }
+    }
+    if let Some(v) = header.get("material").filter(|v| !v.is_null()) {
+        if let Some((k, x)) = v.as_object().and_then(|o| o.iter().find(|(_, x)| !x.is_number())) {
+            return bad(&format!("material.{k}"), "a number", x);
+        }
+        serde_json::from_value::<Material>(v.clone()).map_err(|e| PackingError::Invalid(format!("material: {e}")))?;
+    }
+    if let Some(v) = header.get("preparation").filter(|v| !v.is_null()) {
+        serde_json::from_value::<Preparation>(v.clone())
+            .map_err(|e| PackingError::Invalid(format!("preparation: {e}")))?;
+    }
+    Ok(())
+}
+
+/// Check the types of a grain record's fields, naming the field (`vertices[2]: …`).
+fn check_grain_fields(g: &Value) -> Result<(), String> {
+    let Some(o) = g.as_object() else {
+        return Err(format!("a grain must be an object, found {}", kind(g)));
+    };
+    if let Some(v) = o.get("id") {
+        if !v.is_u64() {
+            return Err(format!("id: must be a non-negative integer, found {}", kind(v)));
+        }
+    }
+    if let Some(v) = o.get("vertices") {
+        let Some(a) = v.as_array() else {
+            return Err(format!("vertices: must be an array of [x, y] pairs, found {}", kind(v)));
+        };
+        if let Some(k) = a.iter().position(|p| !is_pair(p)) {
+            return Err(format!("vertices[{k}]: must be a pair [x, y] of numbers, found {}", kind(&a[k])));
+        }
+    }
+    if let Some(v) = o.get("velocity").filter(|v| !v.is_null() && !is_pair(v)) {
+        return Err(format!("velocity: must be a pair [vx, vy] of numbers, found {}", kind(v)));
+    }
+    for field in ["angular_velocity", "angle"] {
+        if let Some(v) = o.get(field).filter(|v| !v.is_null() && !v.is_number()) {
+            return Err(format!("{field}: must be a number, found {}", kind(v)));
+        }
+    }
+    if let Some(v) = o.get("wall").filter(|v| !v.is_null() && !v.is_string()) {
+        return Err(format!("wall: must be \"top\", \"bottom\" or null, found {}", kind(v)));
+    }
+    Ok(())
 }
