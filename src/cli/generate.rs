@@ -15,8 +15,8 @@ use std::process::ExitCode;
 use super::{number_above, number_in};
 use crate::params::Material;
 use crate::sample::compress::{CompressParams, StopCriterion};
-use crate::sample::loose::{LooseParams, box_aspect_note, lattice_aspect, lattice_misfit, nearest_counts};
-use crate::sample::tessellation::{TessellationParams, lattice_shape};
+use crate::sample::loose::{LooseParams, box_aspect_note};
+use crate::sample::tessellation::TessellationParams;
 use crate::sample::{Orientation, generate, shape_summary, svg};
 
 /// Options of `polydem generate` (units in brackets).
@@ -73,21 +73,12 @@ fn parse_orientation(s: &str) -> Result<Orientation, String> {
     s.parse().map_err(|e: crate::sample::ParseOrientationError| e.to_string())
 }
 
-/// The lattice `(nx, ny)` for `args`, or the error text (N that does not fit the shape).
-/// The lattice is chosen for the box after elongation (`sample::loose`, "Box aspect").
+/// The lattice `(nx, ny)` for `args`, or the error text (too few grains, or N that does not
+/// fit the shape): [`crate::sample::check_lattice`], for the box after elongation.
 pub fn check_lattice(a: &GenerateArgs) -> Result<(usize, usize), String> {
     let n = a.particles as usize;
-    let want = lattice_aspect(a.width / a.height, a.aspect, a.orientation);
-    let fits = |m: usize| lattice_misfit(m, want) <= 2f64.ln();
-    let (nx, ny) = lattice_shape(n, want);
-    if fits(n) {
-        return Ok((nx, ny));
-    }
-    Err(format!(
-        "--particles {n}: the best lattice is {nx} × {ny}, more than a factor 2 away from \
-         the lattice aspect {want:.3} that --width/--height need at this elongation; nearest counts that fit: {}",
-        nearest_counts(n, fits)
-    ))
+    crate::sample::check_lattice(n, a.width / a.height, a.aspect, a.orientation)
+        .map_err(|e| format!("--particles {n}: {e}"))
 }
 
 /// Run `polydem generate`.

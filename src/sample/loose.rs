@@ -156,6 +156,59 @@ pub fn loose_sample(p: &LooseParams) -> Result<LooseSample, LooseError> {
     })
 }
 
+/// Fewest grains of a sample: the shear cell needs at least 3 grains in each wall layer
+/// and 10 between them ([`crate::shear::setup`]), so fewer than 3 + 3 + 10 grains cannot
+/// be sheared.
+pub const MIN_GRAINS: usize = 16;
+
+/// Fewest lattice cells along each side: a wall layer of at least 3 grains, and a bottom
+/// row, a top row and at least one row between them.
+pub const MIN_LATTICE_SIDE: usize = 3;
+
+/// The lattice `(nx, ny)` of `n` grains for a box of aspect `box_aspect` (width/height)
+/// after elongation, or why there is none: fewer than [`MIN_GRAINS`] grains, a side of the
+/// lattice shorter than [`MIN_LATTICE_SIDE`], or a lattice more than a factor 2 away from
+/// the aspect needed. The text names the best lattice and the nearest counts that fit.
+pub fn check_lattice(
+    n: usize,
+    box_aspect: f64,
+    lambda: f64,
+    orientation: Orientation,
+) -> Result<(usize, usize), String> {
+    let want = lattice_aspect(box_aspect, lambda, orientation);
+    let sides = |m: usize| {
+        let (nx, ny) = lattice_shape(m, want);
+        nx >= MIN_LATTICE_SIDE && ny >= MIN_LATTICE_SIDE
+    };
+    let fits = |m: usize| m >= MIN_GRAINS && lattice_misfit(m, want) <= 2f64.ln() && sides(m);
+    let (nx, ny) = lattice_shape(n, want);
+    if fits(n) {
+        return Ok((nx, ny));
+    }
+    let why = if n < MIN_GRAINS {
+        format!(
+            "too few grains: at least {MIN_GRAINS} are needed (a shear cell needs at least 3 grains in each wall \
+             layer and 10 between them)"
+        )
+    } else if lattice_misfit(n, want) > 2f64.ln() {
+        format!(
+            "the best lattice is {nx} × {ny}, more than a factor 2 away from the lattice aspect {want:.3} that \
+             width/height need at this elongation"
+        )
+    } else {
+        format!(
+            "the lattice is {nx} × {ny}: fewer than {MIN_LATTICE_SIDE} grains along a side (a wall layer needs 3 \
+             grains, and a free row must lie between the two wall rows)"
+        )
+    };
+    let near = nearest_counts(n.max(MIN_GRAINS - 1), fits);
+    if near.is_empty() {
+        Err(format!("{why}; no count up to {} fits this width/height", 4 * n.max(MIN_GRAINS) + 4))
+    } else {
+        Err(format!("{why}; nearest counts that fit: {near}"))
+    }
+}
+
 /// The lattice aspect `nx/ny` that ends, after elongation, as a box of aspect
 /// `box_aspect` (= width/height): `box_aspect · s_y / s_x` (module docs, "Box aspect").
 pub fn lattice_aspect(box_aspect: f64, lambda: f64, orientation: Orientation) -> f64 {

@@ -43,8 +43,8 @@ pub use elongation::{
 };
 pub use generate::{GenerateError, Generated, generate};
 pub use loose::{
-    LooseError, LooseParams, LooseSample, box_aspect_note, lattice_aspect, lattice_misfit, loose_sample,
-    nearest_counts, overlap_free_spread,
+    LooseError, LooseParams, LooseSample, MIN_GRAINS, box_aspect_note, check_lattice, lattice_aspect, lattice_misfit,
+    loose_sample, nearest_counts, overlap_free_spread,
 };
 pub use packing_file::{FORMAT, GrainProblem, GrainRecord, Packing, PackingError, VERSION};
 pub use preparation::Preparation;
