@@ -12,6 +12,7 @@
 //! * [`layers`]: per-layer profiles written with the series (`layers.csv`);
 //! * [`lateral`]: the lateral stress servo of the settling phase (σ_xx = p at the start);
 //! * [`settle`]: the settling phase (damped top wall, lateral servo, stop rule);
+//! * [`output`]: the output directory, checked before the run (writable, not another run's);
 //! * [`run`]: the driver (settling, shearing, progress, Ctrl-C, output files).
 
 pub mod config;
@@ -19,6 +20,7 @@ pub mod distributions;
 pub mod lateral;
 pub mod layers;
 pub mod measure;
+pub mod output;
 pub mod run;
 pub mod sample;
 pub mod series;
