@@ -196,7 +196,7 @@ impl RecordError {
 /// Check the recording keys of a shear configuration (`rrd_colour`, `rrd_forces`, and `rrd`
 /// in a build without the `rerun` feature).
 pub fn validate(config: &ShearConfig) -> Result<(), ConfigError> {
-    let err = |key, value: String, allowed| Err(ConfigError { key, value, allowed });
+    let err = |key, value: String, allowed: &str| Err(ConfigError { key, value, allowed: allowed.into() });
     if let Some(p) = &config.rrd {
         if !RRD_AVAILABLE {
             return err("rrd", p.display().to_string(), "absent: this build has no `rerun` feature");
