@@ -35,7 +35,31 @@ pub enum Command {
 
 /// Parse the process arguments and run the command; the process exit code.
 pub fn run() -> ExitCode {
+    install_panic_hook();
     run_from(std::env::args_os())
+}
+
+/// A panic is a bug, not a message for the user: report it on one line (where and what,
+/// no backtrace) and exit with status 1 (a failed run). `POLYDEM_BACKTRACE=1` keeps Rust's
+/// own report (with `RUST_BACKTRACE`, its backtrace).
+fn install_panic_hook() {
+    if std::env::var_os("POLYDEM_BACKTRACE").is_some_and(|v| v != "0") {
+        return;
+    }
+    std::panic::set_hook(Box::new(|info| {
+        let payload = info.payload();
+        let what = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
+        eprintln!(
+            "\nerror: internal error{at}: {what}\n(a bug in polydem: please report it with the command line; \
+             POLYDEM_BACKTRACE=1 shows the details)"
+        );
+        std::process::exit(1);
+    }));
 }
 
 /// Parse `args` (the first is the program name) and run the command.
@@ -57,7 +81,7 @@ where
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("error: {e}");
-                ExitCode::from(2)
+                ExitCode::from(if matches!(e, shear::ShearError::Failed(_)) { 1 } else { 2 })
             }
         },
     }

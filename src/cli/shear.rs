@@ -4,7 +4,9 @@ use clap::Args;
 use std::path::PathBuf;
 
 use crate::params::IntegratorKind;
-use crate::sample::Packing;
+use crate::sample::{Packing, PackingError};
+use crate::shear::config::GrainScale;
+use crate::shear::run::{Ending, RunError};
 use crate::shear::{ShearConfig, run_shear};
 
 /// Options of `polydem shear`. Every option is also a key of the `--config` TOML file
@@ -78,6 +80,9 @@ pub struct ShearArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Write into an --out directory that already holds a run (its files are replaced).
+    #[arg(long)]
+    pub overwrite: bool,
     /// Write a Rerun recording of the shear phase (open it with the viewer of the same
     /// version: `pip install rerun-sdk==0.36.3`, then `rerun FILE`).
     #[arg(long, value_name = "FILE")]
@@ -101,12 +106,8 @@ pub struct ShearArgs {
 pub fn resolve(args: &ShearArgs) -> Result<ShearConfig, String> {
     let mut cfg = match &args.config {
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-            let mut cfg: ShearConfig = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-            if !text.lines().any(|l| l.trim_start().starts_with("steady_from")) {
-                cfg.steady_from = 0.5 * cfg.strain;
-            }
-            cfg
+            let text = std::fs::read_to_string(path).map_err(|e| format!("--config {}: {e}", path.display()))?;
+            ShearConfig::from_toml(&text).map_err(|e| format!("--config {}: {e}", path.display()))?
         }
         None => ShearConfig::default(),
     };
@@ -150,21 +151,61 @@ pub fn resolve(args: &ShearArgs) -> Result<ShearConfig, String> {
     Ok(cfg)
 }
 
+/// Why `polydem shear` stopped with an error: bad input (exit status 2: nothing was run) or
+/// a run that failed (exit status 1: a file could not be written, the sample could not be
+/// compressed, or a time-step failure ended the run; the outputs so far are written).
+#[derive(Debug)]
+pub enum ShearError {
+    /// Bad input: an option, the config file, the packing or the output directory.
+    Input(String),
+    /// The run failed.
+    Failed(String),
+}
+
+impl From<String> for ShearError {
+    fn from(s: String) -> Self {
+        ShearError::Input(s)
+    }
+}
+
+impl std::fmt::Display for ShearError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ShearError::Input(s) | ShearError::Failed(s) => f.write_str(s),
+        }
+    }
+}
+
 /// Run `polydem shear`.
-pub fn run(args: ShearArgs) -> Result<(), String> {
+pub fn run(args: ShearArgs) -> Result<(), ShearError> {
     let cfg = resolve(&args)?;
+    crate::shear::output::prepare_output(&args.out, args.overwrite, cfg.rrd.as_deref(), cfg.vtk.as_deref())?;
+    if cfg.packing.is_none() {
+        // Before minutes of compression; the generated sample is checked again below.
+        cfg.check_physics(&GrainScale::estimate(&cfg)).map_err(|e| e.to_string())?;
+    }
     let packing = match &cfg.packing {
-        Some(path) => Packing::read(path).map_err(|e| e.to_string())?,
+        Some(path) => Packing::read(path).map_err(|e| match e {
+            PackingError::Io { .. } => format!("--packing {e}"),
+            _ => format!("--packing {}: {e}", path.display()),
+        })?,
         None => {
-            let p = crate::shear::sample::generate_for(&cfg, !args.quiet)?;
+            let p = crate::shear::sample::generate_for(&cfg, !args.quiet).map_err(ShearError::Failed)?;
             // Keep the generated sample: `--packing OUT/packing.json` skips the compression.
-            std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
-            p.write(args.out.join("packing.json")).map_err(|e| e.to_string())?;
+            std::fs::create_dir_all(&args.out)
+                .map_err(|e| ShearError::Failed(format!("{}: {e}", args.out.display())))?;
+            p.write(args.out.join("packing.json")).map_err(|e| ShearError::Failed(e.to_string()))?;
             p
         }
     };
+    for w in cfg.check_physics(&GrainScale::of_packing(&packing)).map_err(|e| e.to_string())? {
+        eprintln!("warning: {w}");
+    }
     crate::shear::run::install_interrupt_handler();
-    let o = run_shear(&cfg, &packing, &args.out, !args.quiet).map_err(|e| e.to_string())?;
+    let o = run_shear(&cfg, &packing, &args.out, !args.quiet).map_err(|e| match e {
+        RunError::Config(_) | RunError::Setup(_) => ShearError::Input(e.to_string()),
+        _ => ShearError::Failed(e.to_string()),
+    })?;
     let f = o.steady_state.get("friction").copied();
     let e = o.steady_state.get("void_ratio").copied();
     println!(
@@ -195,6 +236,15 @@ pub fn run(args: ShearArgs) -> Result<(), String> {
             r.finish_seconds,
             100.0 * cost / o.wall_time.max(1e-9)
         );
+    }
+    if o.ending == Ending::Failed {
+        return Err(ShearError::Failed(format!(
+            "the run failed after {} shear steps: {} (a time step too large or a loading too violent); the \
+             outputs up to the failure are in {}",
+            o.steps,
+            o.diagnostics,
+            args.out.display()
+        )));
     }
     Ok(())
 }
