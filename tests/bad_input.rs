@@ -200,7 +200,10 @@ fn bad_input_is_refused_with_a_message_naming_it() {
             "unknown table",
             &["shear", "--out", &out, "--config", &cfg("table.toml", "strain = 1\n[contact]\nk = 1\n")],
             2,
-            &["line 2: unknown key `contact`; the closest valid key is `"],
+            &[
+                "line 2: unknown key `contact`; the closest valid key is `",
+                "(not close; the valid keys: particles, width,",
+            ],
         ),
         case(
             "table for a value",
@@ -399,6 +402,9 @@ fn bad_input_is_refused_with_a_message_naming_it() {
     }
     assert!(cases.len() >= 25, "{} cases", cases.len());
     assert!(!std::path::Path::new(&gen_out).exists(), "a refused generate wrote its output");
+    for refused in ["out-dt-1e-3", "out-packing-NaN", "out-velocity-1e9", "out-generated"] {
+        assert!(!d.join(refused).exists(), "a refused run created {refused}");
+    }
     assert!(failures.is_empty(), "{} of {} cases wrong:\n{}", failures.len(), cases.len(), failures.join("\n"));
     std::fs::remove_dir_all(&d).ok();
 }
@@ -454,7 +460,9 @@ fn bad_input_config_keys_are_the_fields() {
     c.packing = None;
     let p = packing();
     assert_eq!(ShearConfig::from_toml(&c.to_toml_for(&p)).unwrap(), c);
-    for (typo, key) in [("veloctiy", "velocity"), ("Strain", "strain"), ("dt-fraction", "dt_fraction"), ("layer", "layers")] {
+    for (typo, key) in
+        [("veloctiy", "velocity"), ("Strain", "strain"), ("dt-fraction", "dt_fraction"), ("layer", "layers")]
+    {
         assert_eq!(closest_key(typo), key, "{typo}");
     }
 }

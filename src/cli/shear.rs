@@ -179,26 +179,28 @@ impl std::fmt::Display for ShearError {
 /// Run `polydem shear`.
 pub fn run(args: ShearArgs) -> Result<(), ShearError> {
     let cfg = resolve(&args)?;
-    crate::shear::output::prepare_output(&args.out, args.overwrite, cfg.rrd.as_deref(), cfg.vtk.as_deref())?;
-    if cfg.packing.is_none() {
-        // Before minutes of compression; the generated sample is checked again below.
-        cfg.check_physics(&GrainScale::estimate(&cfg)).map_err(|e| e.to_string())?;
-    }
+    // Nothing is created before the input is known to be good (but a sample is generated
+    // only once the output directory is known to take it).
+    let prepare =
+        || crate::shear::output::prepare_output(&args.out, args.overwrite, cfg.rrd.as_deref(), cfg.vtk.as_deref());
     let packing = match &cfg.packing {
         Some(path) => Packing::read(path).map_err(|e| match e {
             PackingError::Io { .. } => format!("--packing {e}"),
             _ => format!("--packing {}: {e}", path.display()),
         })?,
         None => {
+            // Before minutes of compression; the generated sample is checked again below.
+            cfg.check_physics(&GrainScale::estimate(&cfg)).map_err(|e| e.to_string())?;
+            prepare()?;
             let p = crate::shear::sample::generate_for(&cfg, !args.quiet).map_err(ShearError::Failed)?;
             // Keep the generated sample: `--packing OUT/packing.json` skips the compression.
-            std::fs::create_dir_all(&args.out)
-                .map_err(|e| ShearError::Failed(format!("{}: {e}", args.out.display())))?;
             p.write(args.out.join("packing.json")).map_err(|e| ShearError::Failed(e.to_string()))?;
             p
         }
     };
-    for w in cfg.check_physics(&GrainScale::of_packing(&packing)).map_err(|e| e.to_string())? {
+    let warnings = cfg.check_physics(&GrainScale::of_packing(&packing)).map_err(|e| e.to_string())?;
+    prepare()?;
+    for w in warnings {
         eprintln!("warning: {w}");
     }
     crate::shear::run::install_interrupt_handler();

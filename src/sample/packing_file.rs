@@ -314,7 +314,7 @@ impl Packing {
                 / n;
         if !(mean >= 0.5 * d && mean <= 2.0 * d) {
             return Err(PackingError::Invalid(format!(
-                "mean_diameter = {d:e} m, but the grains' mean area-equivalent diameter is {mean:e} m: they must \
+                "mean_diameter = {d:e} m, but the grains' mean area-equivalent diameter is {mean:.4e} m: they must \
                  agree within a factor 2 (vertices and mean_diameter in metres)"
             )));
         }

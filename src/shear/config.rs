@@ -385,7 +385,10 @@ impl ShearConfig {
             let at = line_of(text, key);
             if !KEYS.contains(&key.as_str()) {
                 let near = closest_key(key);
-                return Err(format!("{at}unknown key `{key}`; the closest valid key is `{near}`"));
+                let far = edit_distance(&key.to_lowercase().replace('-', "_"), near) > key.chars().count().div_ceil(2);
+                let hint =
+                    if far { format!(" (not close; the valid keys: {})", KEYS.join(", ")) } else { String::new() };
+                return Err(format!("{at}unknown key `{key}`; the closest valid key is `{near}`{hint}"));
             }
             let one = |v: &toml::Value| {
                 let mut t = toml::Table::new();
