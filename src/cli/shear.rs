@@ -5,9 +5,10 @@ use std::path::PathBuf;
 
 use super::Failure;
 use crate::params::IntegratorKind;
-use crate::sample::Packing;
+use crate::sample::{Packing, PackingError};
 use crate::shear::ShearConfig;
 use crate::shear::checkpoint::ShearCheckpoint;
+use crate::shear::config::GrainScale;
 use crate::shear::run::{Ending, RunError, RunOutcome, ShearRun};
 
 /// Options of `polydem shear`. Every option is also a key of the `--config` TOML file
@@ -94,6 +95,9 @@ pub struct ShearArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Write into an --out directory that already holds a run (its files are replaced).
+    #[arg(long)]
+    pub overwrite: bool,
     /// Write a Rerun recording of the shear phase (open it with the viewer of the same
     /// version: `pip install rerun-sdk==0.36.3`, then `rerun FILE`).
     #[arg(long, value_name = "FILE")]
@@ -117,12 +121,8 @@ pub struct ShearArgs {
 pub fn resolve(args: &ShearArgs) -> Result<ShearConfig, String> {
     let cfg = match &args.config {
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-            let mut cfg: ShearConfig = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-            if !text.lines().any(|l| l.trim_start().starts_with("steady_from")) {
-                cfg.steady_from = 0.5 * cfg.strain;
-            }
-            cfg
+            let text = std::fs::read_to_string(path).map_err(|e| format!("--config {}: {e}", path.display()))?;
+            ShearConfig::from_toml(&text).map_err(|e| format!("--config {}: {e}", path.display()))?
         }
         None => ShearConfig::default(),
     };
@@ -177,16 +177,32 @@ pub fn run(args: ShearArgs) -> Result<Ending, Failure> {
         return branch(from, &args);
     }
     let cfg = resolve(&args).map_err(Failure::Input)?;
+    // Nothing is created before the input is known to be good (but a sample is generated
+    // only once the output directory is known to take it).
+    let prepare = || {
+        crate::shear::output::prepare_output(&args.out, args.overwrite, cfg.rrd.as_deref(), cfg.vtk.as_deref())
+            .map_err(Failure::Input)
+    };
     let packing = match &cfg.packing {
-        Some(path) => Packing::read(path).map_err(|e| Failure::Input(e.to_string()))?,
+        Some(path) => Packing::read(path).map_err(|e| match e {
+            PackingError::Io { .. } => Failure::Input(format!("--packing {e}")),
+            _ => Failure::Input(format!("--packing {}: {e}", path.display())),
+        })?,
         None => {
-            let p = crate::shear::sample::generate_for(&cfg, !args.quiet).map_err(Failure::Input)?;
+            // Before minutes of compression; the generated sample is checked again below.
+            cfg.check_physics(&GrainScale::estimate(&cfg)).map_err(|e| Failure::Input(e.to_string()))?;
+            prepare()?;
+            let p = crate::shear::sample::generate_for(&cfg, !args.quiet).map_err(Failure::Run)?;
             // Keep the generated sample: `--packing OUT/packing.json` skips the compression.
-            std::fs::create_dir_all(&args.out).map_err(|e| Failure::Input(format!("{}: {e}", args.out.display())))?;
             p.write(args.out.join("packing.json")).map_err(|e| Failure::Run(e.to_string()))?;
             p
         }
     };
+    let warnings = cfg.check_physics(&GrainScale::of_packing(&packing)).map_err(|e| Failure::Input(e.to_string()))?;
+    prepare()?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
     crate::shear::run::install_interrupt_handler();
     let mut run = ShearRun::new(&cfg, &packing, &args.out, !args.quiet).map_err(input_or_run)?;
     finish(&mut run)
@@ -201,8 +217,28 @@ fn branch(from: &std::path::Path, args: &ShearArgs) -> Result<Ending, Failure> {
                 .into(),
         ));
     }
-    let base = ShearCheckpoint::load(from).map_err(|e| Failure::Input(e.to_string()))?.config;
-    let cfg = resolve_onto(base, args).map_err(Failure::Input)?;
+    let saved = ShearCheckpoint::load(from).map_err(|e| Failure::Input(e.to_string()))?;
+    let cfg = resolve_onto(saved.config.clone(), args).map_err(Failure::Input)?;
+    let lightest = saved
+        .sim
+        .grains
+        .iter()
+        .filter(|g| g.wall.is_none())
+        .map(|g| f64::from_bits(g.mass))
+        .fold(f64::INFINITY, f64::min);
+    let scale = GrainScale {
+        diameter: saved.measures.geometry.mean_diameter,
+        density: saved.config.density,
+        lightest_mass: lightest,
+        height: saved.measures.sample.height.max(saved.run.h0),
+        estimated: false,
+    };
+    let warnings = cfg.check_physics(&scale).map_err(|e| Failure::Input(e.to_string()))?;
+    crate::shear::output::prepare_output(&args.out, args.overwrite, cfg.rrd.as_deref(), cfg.vtk.as_deref())
+        .map_err(Failure::Input)?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
     crate::shear::run::install_interrupt_handler();
     let mut run = ShearRun::branch(from, &cfg, &args.out, !args.quiet).map_err(input_or_run)?;
     finish(&mut run)

@@ -17,6 +17,7 @@
 //! * [`checkpoint`]: the run's checkpoint (state, accumulators, stage);
 //! * [`resume`]: resuming, extending and branching runs; the end state as a packing;
 //! * [`guard`]: the blow-up guard.
+//! * [`output`]: the output directory, checked before the run (writable, not another run's);
 
 pub mod checkpoint;
 pub mod config;
@@ -26,6 +27,7 @@ pub mod lateral;
 pub mod layers;
 pub mod measure;
 pub mod outcome;
+pub mod output;
 pub mod resume;
 pub mod run;
 pub mod sample;
