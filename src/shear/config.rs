@@ -191,7 +191,7 @@ fn check(ok: bool, key: &'static str, value: impl ToString, allowed: impl Into<S
 }
 
 /// Every key of the TOML file (the fields of [`ShearConfig`], in order).
-pub const KEYS: [&str; 39] = [
+pub const KEYS: [&str; 40] = [
     "particles",
     "width",
     "height",
@@ -226,6 +226,7 @@ pub const KEYS: [&str; 39] = [
     "layers",
     "profile_increment",
     "packing",
+    "checkpoint_every",
     "rrd",
     "rrd_every",
     "rrd_colour",
