@@ -92,7 +92,13 @@ fn mean_spin_is_half_the_vorticity_in_a_cell_of_the_papers_height() {
     let size = window.len() / blocks;
     let half_vorticity =
         |s: &LayerSeries, k: usize| -0.5 * (s.samples[k + 1].v_x - s.samples[k - 1].v_x) / (s.y[k + 1] - s.y[k - 1]);
+    // Each layer's difference over its block error is Student-t with blocks − 1 = 9 degrees
+    // of freedom; over the n − 2 layers tested the family-wise false-alarm rate is held at
+    // 1 % (Bonferroni): |m| ≤ t* se with P(|t₉| > t*) = 0.01/(n − 2). (Three errors per
+    // layer, P(|t₉| > 3) = 1.5 %, would fail a correct model in a quarter of the cells.)
+    let t_star = student_t_critical(blocks - 1, 0.01 / (n - 2) as f64);
     let mut worst = 0.0f64;
+    let mut failures = Vec::new();
     for k in 1..n - 1 {
         let block = |b: usize, f: &dyn Fn(&LayerSeries) -> f64| {
             let rows = &window[b * size..(b + 1) * size];
@@ -104,7 +110,61 @@ fn mean_spin_is_half_the_vorticity_in_a_cell_of_the_papers_height() {
         let vort = (0..blocks).map(|b| block(b, &|s| half_vorticity(s, k))).sum::<f64>() / blocks as f64;
         eprintln!("layer {k:2}: ω̄ − (−½ ∂v̄/∂y) = {m:+7.2} ± {se:5.2} rad/s (−½ ∂v̄/∂y = {vort:+7.2} rad/s)");
         worst = worst.max(m.abs() / se.max(1e-12));
-        assert!(m.abs() <= 3.0 * se, "layer {k}: spin differs from half the vorticity by {m} ± {se} rad/s");
+        if m.abs() > t_star * se {
+            failures.push(format!("layer {k}: spin differs from half the vorticity by {m} ± {se} rad/s"));
+        }
     }
-    eprintln!("largest |difference| / standard error = {worst:.2}");
+    eprintln!("largest |difference| / standard error = {worst:.2} (t* = {t_star:.2})");
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// The two-sided critical value `t*` of Student's t with `nu` degrees of freedom:
+/// `P(|t| > t*) = alpha` (Simpson's rule on the density, then bisection).
+fn student_t_critical(nu: usize, alpha: f64) -> f64 {
+    let nu = nu as f64;
+    let ln_gamma = |x: f64| -> f64 {
+        // Lanczos (g = 7, 9 terms), good to ~1e-15 for x > 0.5.
+        const C: [f64; 9] = [
+            0.999_999_999_999_809_9,
+            676.520_368_121_885_1,
+            -1_259.139_216_722_402_8,
+            771.323_428_777_653_1,
+            -176.615_029_162_140_6,
+            12.507_343_278_686_905,
+            -0.138_571_095_265_720_12,
+            9.984_369_578_019_572e-6,
+            1.505_632_735_149_311_6e-7,
+        ];
+        let x = x - 1.0;
+        let t = x + 7.5;
+        let s: f64 = C[0] + (1..9).map(|i| C[i] / (x + i as f64)).sum::<f64>();
+        0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + s.ln()
+    };
+    let norm = (ln_gamma(0.5 * (nu + 1.0)) - ln_gamma(0.5 * nu)).exp() / (nu * std::f64::consts::PI).sqrt();
+    let pdf = |x: f64| norm * (1.0 + x * x / nu).powf(-0.5 * (nu + 1.0));
+    // P(|t| > x) = 1 − 2 ∫₀ˣ pdf.
+    let tail = |x: f64| {
+        let m = 2000;
+        let h = x / m as f64;
+        let mut s = pdf(0.0) + pdf(x);
+        for i in 1..m {
+            s += pdf(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        1.0 - 2.0 * s * h / 3.0
+    };
+    let (mut lo, mut hi) = (0.0, 100.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if tail(mid) > alpha { lo = mid } else { hi = mid }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn student_t_critical_values_match_the_tables() {
+    // Tables: t_{0.975, 9} = 2.262, t_{0.995, 9} = 3.250, t_{0.9995, 9} = 4.781.
+    for (alpha, table) in [(0.05, 2.262), (0.01, 3.250), (0.001, 4.781)] {
+        let t = student_t_critical(9, alpha);
+        assert!((t - table).abs() < 1e-3, "alpha {alpha}: {t} against {table}");
+    }
 }

@@ -315,7 +315,8 @@ fn ctrl_c_during_shear_leaves_a_complete_recording_with_its_footer() {
     unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
     let out = child.wait_with_output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success() && stdout.contains("Interrupted"), "{stdout}");
+    // Exit code 3: stopped by a signal, checkpoint written.
+    assert!(out.status.code() == Some(3) && stdout.contains("Interrupted"), "{stdout}");
     let d = decode(&rrd);
     assert!(d.manifests > 0, "the interrupted file ends with its footer");
     assert!(!d.strips("cell/grains").is_empty());
