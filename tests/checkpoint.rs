@@ -4,7 +4,9 @@
 //! * a finished run extended to a larger strain: identical to the run made to that strain;
 //! * a branch with unchanged options: its series continues the straight run's exactly;
 //! * the end state as a packing file reads back and builds a shear cell;
-//! * a damaged or missing checkpoint is refused by name.
+//! * a damaged or missing checkpoint is refused by name;
+//! * the blow-up guard stops a run at the sample after a grain is kicked to 1 km/s and keeps
+//!   the last good checkpoint.
 
 use polydem::sample::Packing;
 use polydem::shear::checkpoint::{FILE_NAME, ShearCheckpoint, Stage};
@@ -208,4 +210,33 @@ fn damaged_or_missing_checkpoints_are_refused_by_name() {
     std::fs::remove_file(copy.join(FILE_NAME)).unwrap();
     let e = ShearRun::resume(&copy, &ResumeOptions::default(), false).err().expect("refused").to_string();
     assert!(e.contains("no checkpoint"), "{e}");
+}
+
+#[test]
+fn the_blow_up_guard_stops_names_the_grain_and_keeps_the_last_good_checkpoint() {
+    use polydem::prelude::*;
+    let (o, _) = straight();
+    let dir = tmp("blow-up");
+    let half = o.steps / 2;
+    let mut run = ShearRun::new(&config(STRAIN), &packing(), &dir, false).unwrap();
+    run.execute(&|r| matches!(r.stage, Stage::Shearing { steps } if steps >= half)).unwrap();
+    let good = std::fs::read(dir.join(FILE_NAME)).unwrap();
+    // A grain kicked to 1 km/s, as a time step far too large would: the guard must stop the
+    // run at the next sample and name that grain.
+    let mut run = ShearRun::resume(&dir, &ResumeOptions::default(), false).unwrap();
+    let world = &mut run.cell.sim.world;
+    let mut q = world.query_filtered::<(&ParticleId, &mut Velocity), Without<WallMember>>();
+    let (_, mut v) = q.iter_mut(world).next().unwrap();
+    v.0 = DVec2::new(1000.0, 0.0);
+    let kicked_at = run.cell.sim.clock().step;
+    let out = run.execute(&|_| false).unwrap();
+    assert_eq!(out.ending, Ending::Failed);
+    let failure = out.failure.expect("a reason");
+    // Stopped at the first sample after the kick (every 20 steps), naming grains and a cause.
+    let step = kicked_at + 20;
+    assert!(failure.starts_with(&format!("blow-up at step {step}: ")), "{failure}");
+    assert!(failure.contains("grain") && failure.contains("Likely cause"), "{failure}");
+    assert_eq!(std::fs::read(dir.join(FILE_NAME)).unwrap(), good, "the last good checkpoint is kept");
+    let summary = summary_less_wall_time(&dir);
+    assert_eq!(summary["ending"], "failed");
 }
