@@ -1,22 +1,64 @@
 #!/usr/bin/env python3
-"""Figures of shear runs for the reproduction report (docs/reproduction.md).
+"""Figures of shear runs for the reproduction report (docs/reproduction.md), one per result
+figure of Peña, García-Rojo & Herrmann, Granular Matter 9 (2007).
 
-Reads the output directories of `polydem shear` (series.csv, profile.csv,
-polar_orientation.csv, summary.json; their columns are in the README) and writes
-SVG figures:
-
-  OUT/macro.svg       F_s/F_n and void ratio e against shear strain γ
-  OUT/directions.svg  θ_F, θ_I, θ_σ (degrees in [0°, 180°)) against γ
-  OUT/profile.svg     rotation per unit strain against height y/h (steady window)
-  OUT/orientation.svg polar histogram of grain orientations θ^p, initial and steady
-  OUT/table.md        the steady-state numbers of summary.json and profile.csv, one row a run
-
-Usage:
+Usage (one command regenerates every figure; docs/figures/README.md has the exact ones):
   pip install matplotlib numpy
-  python3 scripts/plot_runs.py OUT LABEL=RUN_DIR [LABEL=RUN_DIR ...]
+  python3 scripts/plot_runs.py OUT LABEL=RUN_DIR [LABEL=RUN_DIR ...] [--smooth N] [--format svg|png|pdf]
 
-Curves are running means over `--smooth` samples (default 25) of the raw series;
-nothing else is done to the data.
+Reads the output directories of `polydem shear` (columns in the README's output section):
+series.csv, summary.json, config.toml, profile.csv, rotation_pdf.csv, polar_branch.csv,
+polar_orientation.csv, packing_end.json. A file or column a run lacks (an older run, or a
+run still going, which has only series.csv and layers.csv) is skipped with a printed note;
+a figure with nothing to draw is not written.
+
+  file                paper   content
+  OUT/macro.*         Fig 4, 6  F_s/F_n (a) and void ratio e (b) against γ, every run overlaid
+  OUT/coordination.*  Fig 5   C_m = tr F (`coordination`) against γ
+  OUT/branch.*        Fig 7   polar density of branch vectors, initial (top) and steady (bottom)
+  OUT/orientation.*   Fig 8   polar density of grain orientations θ^p, initial and steady
+  OUT/deviators.*     Fig 9   (F_yy − F_xx)/C_m (a), (I_yy − I_xx)/tr I (b), (J_yy − J_xx)/tr J (c)
+  OUT/quotients.*     Fig 10  major/minor principal value of F (a) and of I (b)
+  OUT/directions.*    Fig 11  θ_F, θ_I, θ_σ (degrees in [0°, 180°)) against γ
+  OUT/grains.*        Fig 12 (substitute)  grain polygons coloured by θ^p, mean fabric axes
+  OUT/profile.*       Fig 13  steady rotation per unit strain against y/h, maximum, 80 %, band
+  OUT/rotation.*      Fig 14  mean accumulated rotation (`mean_rotation`) against γ
+  OUT/rotation_pdf.*  Fig 15  PDF of the accumulated rotation at the end of the run
+  OUT/table.md        —       the steady-state numbers of summary.json and profile.csv, one row a run
+
+Line style follows the paper: solid for λ = 1, dashed for elongated grains (λ from the run's
+config.toml `aspect`); one colour per run.
+
+What is drawn, exactly:
+- Series curves are running means over `--smooth` samples (default 25) of the raw columns
+  (angles: running mean of the doubled angle as a unit vector); nothing else is done.
+- Polar figures: the histogram densities of the CSV (θ^p is axial: each bin also at
+  θ + 180°); the dashed circle is the maximum of the drawn density (as in the paper);
+  solid lines are the principal axes (thick: major, thin: minor) of the mean tensor over the
+  same samples as the histogram: initial = the first series row (the histograms' initial
+  sample is the first sample of the shear phase), steady = the mean of the tensor
+  components over rows with strain ≥ config `steady_from` (the histograms' steady window).
+  Branch: fabric F (fabric_xx/xy/yy). Orientation: the grains' long axes, i.e. the minor
+  principal axis of the mean inertia tensor I (inertia_xx/xy/yy) = the major axis of
+  J = tr(I)δ − I. Dashed grey lines are the x and y reference axes.
+- Fig 9 (b) and (c) are the same tensor in the two sign conventions (docs/validation.md,
+  "Sign convention of the inertia figures"). Fig 10 (b): J's principal quotient equals I's
+  by construction, so it is not drawn twice.
+- Profile: the maximum of profile.csv `rotation_per_strain` (solid vertical) and 80 % of it
+  (dashed vertical) per run, and the band edges summary.json shear_band lower/upper
+  (dotted horizontal; absent without summary.json).
+
+Fig 12 (force chains) cannot be drawn from the output files: contact forces and per-grain
+fabric tensors are not written to any CSV/JSON. grains.* draws instead, per run, the start
+packing (config.toml `packing`, before settling, if the file is found) and the end state
+(packing_end.json, world-frame vertices; wall grains grey), free grains coloured by the
+angle of their long axis (the major axis of the polygon's second moment of area, computed
+here from the vertices), with the principal axes of the mean fabric F (first series row /
+last series row) drawn through the cell centre, lengths ∝ the principal values. The force
+chains themselves are in the recordings (`rrd_every` > 0 with `rrd_forces`: the .rrd
+file; or the .vtk output); a CSV figure would need, per contact of one sample, the contact
+point, the two grain ids and the normal and tangential force (and, for F_M^p, the branch
+vectors of each grain's contacts).
 """
 
 import argparse
@@ -30,15 +72,77 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.collections import PolyCollection  # noqa: E402
 
 
 FORMAT = "svg"
+NOTED = set()
+
+
+def note(msg):
+    if msg not in NOTED:
+        NOTED.add(msg)
+        print("note: " + msg)
+
+
+# ---------------------------------------------------------------- reading
 
 
 def read_csv(path):
+    """Columns of a CSV as float arrays; {} if the file is absent or has no rows."""
+    if not os.path.exists(path):
+        return {}
     with open(path) as f:
         rows = list(csv.DictReader(f))
+    if not rows:
+        return {}
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def read_json(path):
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)
+
+
+class Run:
+    def __init__(self, label, path):
+        self.label, self.path = label, path
+        self.series = read_csv(os.path.join(path, "series.csv"))
+        self.summary = read_json(os.path.join(path, "summary.json"))
+        cfg = os.path.join(path, "config.toml")
+        self.config = {}
+        if os.path.exists(cfg):
+            with open(cfg, "rb") as f:
+                self.config = tomllib.load(f)
+        if not self.series:
+            note(f"{label}: no rows in {path}/series.csv")
+        if self.summary is None:
+            note(f"{label}: no summary.json (run still going?); steady numbers from series.csv where needed")
+
+    def col(self, key, figure):
+        """A series column, or None with a note."""
+        if key not in self.series:
+            if self.series:
+                note(f"{self.label}: series.csv has no column {key}; not in {figure}")
+            return None
+        return self.series[key]
+
+    def file(self, name, figure):
+        """A CSV of the run directory, or {} with a note."""
+        d = read_csv(os.path.join(self.path, name))
+        if not d:
+            note(f"{self.label}: no {name}; not in {figure}")
+        return d
+
+    def style(self):
+        return "-" if self.config.get("aspect", 1.0) == 1.0 else "--"
+
+    def steady_rows(self):
+        """Mask of the series rows in the steady window (strain ≥ steady_from)."""
+        start = self.config.get("steady_from", float("nan"))
+        return self.series["strain"] >= start
 
 
 def smooth(x, n):
@@ -47,80 +151,320 @@ def smooth(x, n):
     return np.convolve(x, np.ones(n) / n, mode="valid")
 
 
-def runs_from(args):
-    runs = []
-    for spec in args:
-        label, _, path = spec.partition("=")
-        if not path:
-            raise SystemExit(f"expected LABEL=RUN_DIR, got {spec!r}")
-        runs.append((label, path, read_csv(os.path.join(path, "series.csv"))))
-    return runs
+def smooth_angle(deg, n):
+    """Running mean of angles on [0°, 180°): average the doubled angle as a unit vector."""
+    two = np.deg2rad(2.0 * deg)
+    return np.rad2deg(0.5 * np.arctan2(smooth(np.sin(two), n), smooth(np.cos(two), n))) % 180.0
+
+
+def axes_of(xx, xy, yy):
+    """Principal values and directions (rad) of a symmetric 2 × 2 tensor, major first."""
+    w, v = np.linalg.eigh(np.array([[xx, xy], [xy, yy]]))
+    return [(w[i], np.arctan2(v[1, i], v[0, i])) for i in (1, 0)]
+
+
+def tensor(run, prefix, which):
+    """Mean (xx, xy, yy) of `prefix`_xx.. over the initial row or the steady rows, or None."""
+    cols = [run.col(f"{prefix}_{c}", f"{prefix} axes") for c in ("xx", "xy", "yy")]
+    if any(c is None for c in cols):
+        return None
+    if which == "initial":
+        return tuple(c[0] for c in cols)
+    m = run.steady_rows()
+    if not m.any():
+        note(f"{run.label}: no series rows in the steady window; no steady {prefix} axes")
+        return None
+    return tuple(c[m].mean() for c in cols)
+
+
+def save(fig, out, name):
+    path = os.path.join(out, f"{name}.{FORMAT}")
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+# ---------------------------------------------------------------- figures against γ
+
+
+def series_panels(runs, out, n, name, panels, legend_loc="best"):
+    """One panel per (column, y label) against γ, every run overlaid; None if nothing drawn."""
+    fig, axes = plt.subplots(len(panels), 1, figsize=(6, 2.6 * len(panels) + 0.4), sharex=True, squeeze=False)
+    axes = axes[:, 0]
+    drawn = False
+    for ax, (key, ylabel) in zip(axes, panels):
+        for i, r in enumerate(runs):
+            y = r.col(key, name)
+            if y is None:
+                continue
+            ax.plot(smooth(r.series["strain"], n), smooth(y, n), r.style(), color=f"C{i}", lw=1, label=r.label)
+            drawn = True
+        ax.set_ylabel(ylabel)
+        if ax.has_data():
+            ax.legend(fontsize=8, loc=legend_loc)
+    axes[-1].set_xlabel(r"shear strain $\gamma$")
+    fig.tight_layout()
+    if not drawn:
+        plt.close(fig)
+        note(f"{name}: nothing to draw, not written")
+        return None
+    return save(fig, out, name)
 
 
 def macro(runs, out, n):
-    fig, (a, b) = plt.subplots(2, 1, figsize=(6, 5.5), sharex=True)
-    for label, _, s in runs:
-        g = smooth(s["strain"], n)
-        a.plot(g, smooth(s["friction"], n), label=label)
-        b.plot(g, smooth(s["void_ratio"], n), label=label)
-    a.set_ylabel("$F_s/F_n$")
-    b.set_ylabel("void ratio $e$")
-    b.set_xlabel(r"shear strain $\gamma$")
-    a.legend()
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "macro." + FORMAT))
+    """Fig 4 / Fig 6: F_s/F_n and e against γ."""
+    return series_panels(runs, out, n, "macro", [("friction", "$F_s/F_n$"), ("void_ratio", "void ratio $e$")])
+
+
+def coordination(runs, out, n):
+    """Fig 5: C_m against γ."""
+    return series_panels(runs, out, n, "coordination", [("coordination", r"$C_m = \mathrm{tr}\,F$")])
+
+
+def deviators(runs, out, n):
+    """Fig 9: normalised deviators of F, I and J against γ."""
+    return series_panels(runs, out, n, "deviators", [
+        ("fabric_norm_deviator", r"$(F_{yy}-F_{xx})/C_m$"),
+        ("inertia_norm_deviator", r"$(I_{yy}-I_{xx})/\mathrm{tr}\,I$"),
+        ("orientation_norm_deviator", r"$(J_{yy}-J_{xx})/\mathrm{tr}\,J$"),
+    ])
+
+
+def quotients(runs, out, n):
+    """Fig 10: major/minor principal value of F and of I against γ."""
+    return series_panels(runs, out, n, "quotients", [
+        ("fabric_principal_quotient", r"$F_M/F_m$"),
+        ("inertia_principal_quotient", r"$I_M/I_m$"),
+    ])
+
+
+def rotation(runs, out, n):
+    """Fig 14: mean accumulated rotation against γ."""
+    return series_panels(runs, out, n, "rotation", [("mean_rotation", r"mean accumulated rotation (rad)")])
 
 
 def directions(runs, out, n):
+    """Fig 11: θ_F, θ_I, θ_σ against γ."""
     fig, axes = plt.subplots(3, 1, figsize=(6, 7), sharex=True)
-    for ax, key, name in zip(axes, ["theta_fabric", "theta_inertia", "theta_stress"], ["F", "I", r"\sigma"]):
-        for label, _, s in runs:
-            # Angles live on [0°, 180°): average the doubled angle as a unit vector.
-            two = np.deg2rad(2.0 * s[key])
-            c, si = smooth(np.cos(two), n), smooth(np.sin(two), n)
-            ang = np.rad2deg(0.5 * np.arctan2(si, c)) % 180.0
-            ax.plot(smooth(s["strain"], n), ang, ".", ms=2, label=label)
-        ax.set_ylabel(rf"$\theta_{{{name}}}$ (°)")
+    drawn = False
+    for ax, key, sym in zip(axes, ["theta_fabric", "theta_inertia", "theta_stress"], ["F", "I", r"\sigma"]):
+        for i, r in enumerate(runs):
+            y = r.col(key, "directions")
+            if y is None:
+                continue
+            ax.plot(smooth(r.series["strain"], n), smooth_angle(y, n), ".", ms=2, color=f"C{i}", label=r.label)
+            drawn = True
+        ax.set_ylabel(rf"$\theta_{{{sym}}}$ (°)")
         ax.set_ylim(0, 180)
         ax.set_yticks([0, 45, 90, 135, 180])
-    axes[0].legend(markerscale=5)
+    if axes[0].has_data():
+        axes[0].legend(markerscale=5, fontsize=8)
     axes[-1].set_xlabel(r"shear strain $\gamma$")
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "directions." + FORMAT))
+    if not drawn:
+        plt.close(fig)
+        return None
+    return save(fig, out, "directions")
 
 
-def profile(runs, out):
-    fig, ax = plt.subplots(figsize=(4.5, 5))
-    for label, path, _ in runs:
-        p = read_csv(os.path.join(path, "profile.csv"))
-        with open(os.path.join(path, "summary.json")) as f:
-            band = json.load(f).get("shear_band", {})
-        line = ax.plot(p["rotation_per_strain"], p["y_rel"], "o-", ms=3, label=f"{label} (band {band.get('width', float('nan')):.2f} h)")
-        for edge in ("lower", "upper"):
-            if edge in band:
-                ax.axhline(band[edge], color=line[0].get_color(), ls=":", lw=0.8)
-    ax.set_xlabel(r"mean $|\Delta\theta|/\Delta\gamma$ (rad)")
-    ax.set_ylabel("$y/h$")
-    ax.legend(fontsize=8)
+# ---------------------------------------------------------------- polar distributions
+
+
+def polar_panel(ax, theta, width, density, axes, title):
+    """One rose: bars, dashed circle at the maximum, principal axes solid, x/y dashed."""
+    ax.bar(theta, density, width=width, color="0.6", edgecolor="0.3", lw=0.3)
+    rmax = density.max()
+    t = np.linspace(0, 2 * np.pi, 361)
+    ax.plot(t, np.full_like(t, rmax), "k--", lw=0.7)
+    for ref in (0, np.pi / 2):
+        ax.plot([ref, ref + np.pi], [rmax, rmax], "--", color="0.5", lw=0.7)
+    if axes is not None:
+        for (_, ang), lw in zip(axes, (2.0, 1.0)):
+            ax.plot([ang, ang + np.pi], [rmax, rmax], "k-", lw=lw)
+    ax.set_ylim(0, rmax * 1.05)
+    ax.grid(False)
+    ax.spines["polar"].set_visible(False)
+    ax.set_yticklabels([])
+    ax.set_xticks(np.deg2rad([0, 45, 90, 135, 180, 225, 270, 315]))
+    ax.set_title(title, fontsize=9)
+
+
+def polar(runs, out, name, filename, prefix, axial):
+    """Fig 7 (branch vectors, fabric axes) / Fig 8 (orientations, long axes of I)."""
+    data = [(r, r.file(filename, name)) for r in runs]
+    data = [(r, p) for r, p in data if p]
+    if not data:
+        note(f"{name}: no run has {filename}, not written")
+        return None
+    fig, grid = plt.subplots(2, len(data), subplot_kw={"projection": "polar"}, figsize=(3.2 * len(data), 6.6), squeeze=False)
+    for j, (r, p) in enumerate(data):
+        mid = np.deg2rad(0.5 * (p["bin_start_deg"] + p["bin_end_deg"]))
+        width = np.deg2rad(p["bin_end_deg"] - p["bin_start_deg"])
+        for i, which in enumerate(("initial", "steady")):
+            dens = p[f"{which}_density"]
+            theta, w = mid, width
+            if axial:
+                theta, w, dens = np.concatenate([mid, mid + np.pi]), np.concatenate([width, width]), np.concatenate([dens, dens])
+            t = tensor(r, prefix, which)
+            ax_list = None
+            if t is not None:
+                ax_list = axes_of(*t)
+                if prefix == "inertia":  # long axis = minor axis of I: J's order
+                    ax_list = ax_list[::-1]
+            major = f", major {np.rad2deg(ax_list[0][1]) % 180:.0f}°" if ax_list else ""
+            polar_panel(grid[i, j], theta, w, dens, ax_list, f"{r.label} {which}{major}")
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "profile." + FORMAT))
+    return save(fig, out, name)
+
+
+def branch(runs, out):
+    return polar(runs, out, "branch", "polar_branch.csv", "fabric", axial=False)
 
 
 def orientation(runs, out):
-    fig, axes = plt.subplots(1, len(runs), subplot_kw={"projection": "polar"}, figsize=(4 * len(runs), 4))
-    axes = np.atleast_1d(axes)
-    for ax, (label, path, _) in zip(axes, runs):
-        p = read_csv(os.path.join(path, "polar_orientation.csv"))
-        mid = np.deg2rad(0.5 * (p["bin_start_deg"] + p["bin_end_deg"]))
-        width = np.deg2rad(p["bin_end_deg"] - p["bin_start_deg"])
-        for col, name in (("initial_density", "initial"), ("steady_density", "steady")):
-            # θ^p is axial: draw each bin at θ and θ + 180°.
-            ax.bar(np.concatenate([mid, mid + np.pi]), np.concatenate([p[col], p[col]]), width=np.concatenate([width, width]), alpha=0.5, label=name)
-        ax.set_title(label)
-        ax.set_yticklabels([])
-    axes[0].legend(loc="lower left", fontsize=8)
+    return polar(runs, out, "orientation", "polar_orientation.csv", "inertia", axial=True)
+
+
+# ---------------------------------------------------------------- grain pictures
+
+
+def long_axis(v):
+    """Angle (rad, [0, π)) of the major axis of a polygon's central second moment of area."""
+    x, y = v[:, 0], v[:, 1]
+    x1, y1 = np.roll(x, -1), np.roll(y, -1)
+    c = x * y1 - x1 * y
+    a = 0.5 * c.sum()
+    cx, cy = ((x + x1) * c).sum() / (6 * a), ((y + y1) * c).sum() / (6 * a)
+    sxx = ((x * x + x * x1 + x1 * x1) * c).sum() / 12 - a * cx * cx
+    syy = ((y * y + y * y1 + y1 * y1) * c).sum() / 12 - a * cy * cy
+    sxy = ((x * y1 + 2 * x * y + 2 * x1 * y1 + x1 * y) * c).sum() / 24 - a * cx * cy
+    return (0.5 * np.arctan2(2 * sxy, sxx - syy)) % np.pi
+
+
+def find_packing(run):
+    """The start packing named in config.toml, looked for from the cwd and the run's parents."""
+    rel = run.config.get("packing")
+    if not rel:
+        return None
+    base = os.path.abspath(run.path)
+    for _ in range(5):
+        cand = os.path.join(base, rel)
+        if os.path.exists(cand):
+            return cand
+        base = os.path.dirname(base)
+    return rel if os.path.exists(rel) else None
+
+
+def grains_panel(ax, fig, packing, fabric, title):
+    free = [np.array(g["vertices"]) for g in packing["grains"] if not g.get("wall")]
+    walls = [np.array(g["vertices"]) for g in packing["grains"] if g.get("wall")]
+    ang = np.rad2deg([long_axis(v) for v in free])
+    pc = PolyCollection(free, array=ang, cmap="twilight", clim=(0, 180), edgecolors="k", linewidths=0.1)
+    ax.add_collection(pc)
+    if walls:
+        ax.add_collection(PolyCollection(walls, facecolors="0.75", edgecolors="k", linewidths=0.1))
+    pts = np.concatenate(free + walls)
+    ax.set_xlim(pts[:, 0].min(), pts[:, 0].max())
+    ax.set_ylim(pts[:, 1].min(), pts[:, 1].max())
+    if fabric is not None:
+        cx, cy = pts.mean(axis=0)
+        half = 0.4 * (pts[:, 1].max() - pts[:, 1].min())
+        ax_list = axes_of(*fabric)
+        for (val, a), lw in zip(ax_list, (2.5, 1.5)):
+            r = half * val / ax_list[0][0]
+            ax.plot([cx - r * np.cos(a), cx + r * np.cos(a)], [cy - r * np.sin(a), cy + r * np.sin(a)], "k-", lw=lw)
+        title += f", $\\theta_F$ = {np.rad2deg(ax_list[0][1]) % 180:.0f}°"
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_title(title, fontsize=9)
+    fig.colorbar(pc, ax=ax, label=r"$\theta^p$ (°)", shrink=0.7, ticks=[0, 45, 90, 135, 180])
+
+
+def grains(runs, out):
+    """Fig 12 substitute: start and end packings, coloured by θ^p, mean fabric axes."""
+    pics = []
+    for r in runs:
+        start = find_packing(r)
+        if start is None:
+            what = f"start packing {r.config['packing']!r} not found" if r.config.get("packing") else "config.toml names no start packing"
+            note(f"{r.label}: {what}; not in grains")
+        else:
+            pics.append((r, read_json(start), "initial", "start packing (before settling), F of the first sample"))
+        end = read_json(os.path.join(r.path, "packing_end.json"))
+        if end is None:
+            note(f"{r.label}: no packing_end.json; not in grains")
+        else:
+            pics.append((r, end, "end", "end state, F of the last sample"))
+    if not pics:
+        note("grains: nothing to draw, not written")
+        return None
+    fig, axes = plt.subplots(len(pics), 1, figsize=(7, 3.6 * len(pics)), squeeze=False)
+    for ax, (r, pk, which, what) in zip(axes[:, 0], pics):
+        fab = None
+        if r.series and all(f"fabric_{c}" in r.series for c in ("xx", "xy", "yy")):
+            k = 0 if which == "initial" else -1
+            fab = tuple(r.series[f"fabric_{c}"][k] for c in ("xx", "xy", "yy"))
+        grains_panel(ax, fig, pk, fab, f"{r.label}: {what}")
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "orientation." + FORMAT))
+    return save(fig, out, "grains")
+
+
+# ---------------------------------------------------------------- rotation
+
+
+def profile(runs, out):
+    """Fig 13: steady rotation per unit strain against y/h, maximum, 80 %, band edges."""
+    fig, ax = plt.subplots(figsize=(4.8, 5))
+    for i, r in enumerate(runs):
+        p = r.file("profile.csv", "profile")
+        if not p:
+            continue
+        c = f"C{i}"
+        rot = p["rotation_per_strain"]
+        band = (r.summary or {}).get("shear_band") or {}
+        width = f" (band {band['width']:.2f} h)" if "width" in band else ""
+        marker = "o-" if r.style() == "-" else "s--"
+        ax.plot(rot, p["y_rel"], marker, ms=3, color=c, mfc=c if r.style() == "-" else "none", label=r.label + width)
+        ax.axvline(rot.max(), color=c, ls="-", lw=0.8)
+        ax.axvline(0.8 * rot.max(), color=c, ls="--", lw=0.8)
+        if not band:
+            note(f"{r.label}: no shear_band in summary.json; band edges not drawn")
+        for edge in ("lower", "upper"):
+            if edge in band:
+                ax.axhline(band[edge], color=c, ls=":", lw=0.8)
+    if not ax.has_data():
+        plt.close(fig)
+        return None
+    ax.set_xlabel(r"mean $|\Delta\theta|/\Delta\gamma$ (rad)")
+    ax.set_ylabel("$y/h$")
+    ax.set_ylim(0, 1)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return save(fig, out, "profile")
+
+
+def rotation_pdf(runs, out):
+    """Fig 15: PDF of the accumulated rotation, as rotation_pdf.csv bins it."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for i, r in enumerate(runs):
+        p = r.file("rotation_pdf.csv", "rotation_pdf")
+        if not p:
+            continue
+        edges = np.append(p["bin_start_rad"], p["bin_end_rad"][-1])
+        end = r.series["strain"][-1] if r.series else float("nan")
+        ax.stairs(p["density"], edges, ls=r.style(), color=f"C{i}", label=f"{r.label} (γ = {end:.1f})")
+    if not ax.has_data():
+        plt.close(fig)
+        return None
+    ax.set_xlabel(r"accumulated rotation $\theta - \theta_0$ (rad)")
+    ax.set_ylabel("PDF (1/rad)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return save(fig, out, "rotation_pdf")
+
+
+# ---------------------------------------------------------------- table
 
 
 def table(runs, out):
@@ -143,36 +487,60 @@ def table(runs, out):
         ("mean rotation at end (rad)", None),
     ]
     lines = ["| run | " + " | ".join(c for c, _ in cols) + " |", "|---" * (len(cols) + 1) + "|"]
-    for label, path, s in runs:
-        with open(os.path.join(path, "summary.json")) as f:
-            summ = json.load(f)
-        st = summ["steady_state"]
-        p = read_csv(os.path.join(path, "profile.csv"))
+    for r in runs:
+        if r.summary is None or not r.series:
+            note(f"{r.label}: no summary.json; not in table.md")
+            continue
+        st = r.summary["steady_state"]
+        p = read_csv(os.path.join(r.path, "profile.csv"))
         cells = []
         for name, key in cols:
             if key is not None:
-                m, e = st[key]["mean"], st[key]["error"]
+                m, e = (st.get(key) or {}).get("mean"), (st.get(key) or {}).get("error")
+                if m is None or e is None:
+                    cells.append("—")
+                    continue
                 digits = 1 if key.startswith("theta") else 3 if key in ("coordination", "fabric_deviator") else 4
                 cells.append(f"{m:.{digits}f} ± {e:.{digits}f}")
             elif name == "window γ":
-                with open(os.path.join(path, "config.toml"), "rb") as f:
-                    start = tomllib.load(f).get("steady_from", float("nan"))
-                cells.append(f"{start:g}–{s['strain'][-1]:.2f}")
+                cells.append(f"{r.config.get('steady_from', float('nan')):g}–{r.series['strain'][-1]:.2f}")
             elif name == "fabric anisotropy":
                 # (F_1 − F_2)/(F_1 + F_2) of the mean tensor, frame-free.
-                fxx, fxy, fyy = (st[k]["mean"] for k in ("fabric_xx", "fabric_xy", "fabric_yy"))
+                f = [(st.get(k) or {}).get("mean") for k in ("fabric_xx", "fabric_xy", "fabric_yy")]
+                if None in f:
+                    cells.append("—")
+                    continue
+                fxx, fxy, fyy = f
                 cells.append(f"{np.hypot(fxx - fyy, 2.0 * fxy) / (fxx + fyy):.3f}")
             elif name == "band (h)":
-                cells.append(f"{summ['shear_band']['width']:.2f}")
+                band = r.summary.get("shear_band") or {}
+                cells.append(f"{band['width']:.2f}" if "width" in band else "—")
             elif name == "⟨abs Δθ⟩/Δγ":
-                cells.append(f"{np.mean(p['rotation_per_strain']):.3f}")
+                cells.append(f"{np.mean(p['rotation_per_strain']):.3f}" if p else "—")
             elif name == "⟨Δθ⟩/Δγ":
-                cells.append(f"{np.mean(p['signed_rotation_per_strain']):.3f}")
+                cells.append(f"{np.mean(p['signed_rotation_per_strain']):.3f}" if p else "—")
             else:
-                cells.append(f"{s['mean_rotation'][-1]:.3f}")
-        lines.append(f"| {label} | " + " | ".join(cells) + " |")
-    with open(os.path.join(out, "table.md"), "w") as f:
+                cells.append(f"{r.series['mean_rotation'][-1]:.3f}" if "mean_rotation" in r.series else "—")
+        lines.append(f"| {r.label} | " + " | ".join(cells) + " |")
+    path = os.path.join(out, "table.md")
+    with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
+    return path
+
+
+# ---------------------------------------------------------------- main
+
+
+def runs_from(specs):
+    runs = []
+    for spec in specs:
+        label, _, path = spec.partition("=")
+        if not path:
+            raise SystemExit(f"expected LABEL=RUN_DIR, got {spec!r}")
+        if not os.path.isdir(path):
+            raise SystemExit(f"{label}: no directory {path}")
+        runs.append(Run(label, path))
+    return runs
 
 
 def main():
@@ -186,12 +554,24 @@ def main():
     FORMAT = a.format
     os.makedirs(a.out, exist_ok=True)
     runs = runs_from(a.runs)
-    macro(runs, a.out, a.smooth)
-    directions(runs, a.out, a.smooth)
-    profile(runs, a.out)
-    orientation(runs, a.out)
-    table(runs, a.out)
-    print(f"wrote {a.out}/{{macro,directions,profile,orientation}}.{FORMAT} and table.md")
+    n = a.smooth
+    written = [
+        macro(runs, a.out, n),           # Fig 4, 6
+        coordination(runs, a.out, n),    # Fig 5
+        branch(runs, a.out),             # Fig 7
+        orientation(runs, a.out),        # Fig 8
+        deviators(runs, a.out, n),       # Fig 9
+        quotients(runs, a.out, n),       # Fig 10
+        directions(runs, a.out, n),      # Fig 11
+        grains(runs, a.out),             # Fig 12 (substitute)
+        profile(runs, a.out),            # Fig 13
+        rotation(runs, a.out, n),        # Fig 14
+        rotation_pdf(runs, a.out),       # Fig 15
+        table(runs, a.out),
+    ]
+    for w in written:
+        if w:
+            print("wrote " + w)
 
 
 if __name__ == "__main__":
