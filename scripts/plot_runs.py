@@ -457,7 +457,7 @@ def rotation_pdf(runs, out):
     if not ax.has_data():
         plt.close(fig)
         return None
-    ax.set_xlabel(r"accumulated rotation $\theta - \theta_0$ (rad)")
+    ax.set_xlabel("accumulated rotation since shear began (rad)")
     ax.set_ylabel("PDF (1/rad)")
     ax.legend(fontsize=8)
     fig.tight_layout()
