@@ -55,5 +55,10 @@ case_oldsettle(){ run oldsettle "$ISO" 'dt_fraction = 0.02\nsettle_friction = 0.
 case_h_wall1()  { run h-wall1   "$H23" 'dt_fraction = 0.02\nwall_layer = 1.0'; }
 case_h_wall2()  { run h-wall2   "$H23" 'dt_fraction = 0.02\nwall_layer = 2.0'; }
 
-ALL="base dt25 dt100 dt20 nub0 nub120 nun10 v08 v02 oldsettle h_wall1 h_wall2 v01"
+# Δt for the H packing (λ = 2.3: a tip contact's rotational coupling shortens the real
+# collision time below the t_c of the formula; h-wall1 is its t_c/50 run)
+case_h_dt25()   { run h-dt25    "$H23" 'dt_fraction = 0.04'; }
+case_h_dt100()  { run h-dt100   "$H23" 'dt_fraction = 0.01'; }
+
+ALL="base dt25 dt100 dt20 nub0 nub120 nun10 v08 v02 oldsettle h_wall1 h_wall2 v01 h_dt25 h_dt100"
 for c in ${@:-$ALL}; do "case_$c"; done

@@ -10,7 +10,7 @@ I = γ̇ d sqrt(ρ/p) (2-D: ρ areal density kg/m², p N/m):
   * global: γ̇ = v/h with h the window mean of `height` (series.csv);
   * band:   γ̇ = the largest |∂v̄_x/∂y| of the window-mean v_x profile of layers.csv
             (central differences between the layers' mean heights, interior layers only).
-I is given without an error (h varies by < 1 % over a window).
+I is given without an error (h varies by 0.9 % over the base run's window).
 
 With `--ref REF_DIR`, a second table: per run, Δ = mean − REF's mean and
 r = |Δ|/sqrt(e² + e_ref²) for each quantity; "within errors" means r ≤ 2.
