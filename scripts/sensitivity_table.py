@@ -124,7 +124,7 @@ def compare(ref, runs):
             a, b = ss[key], r0[key]
             d = a["mean"] - b["mean"]
             r = abs(d) / math.hypot(a["error"], b["error"])
-            cells.append(f"{d:+.{digits}f} ({r:.1f}){'' if r <= 2 else ' **'}")
+            cells.append(f"{d:+.{digits}f} ({r:.2f}){'' if r <= 2 else ' **'}")
         print("| " + " | ".join(cells) + " |")
 
 
