@@ -10,6 +10,7 @@ I = γ̇ d sqrt(ρ/p) (2-D: ρ areal density kg/m², p N/m):
   * global: γ̇ = v/h with h the window mean of `height` (series.csv);
   * band:   γ̇ = the largest |∂v̄_x/∂y| of the window-mean v_x profile of layers.csv
             (central differences between the layers' mean heights, interior layers only).
+Also the peak of F_s/F_n (largest 5-sample running mean, whole run) and σ_xx/σ_yy at the start.
 I is given without an error (h varies by 0.9 % over the base run's window).
 
 With `--ref REF_DIR`, a second table: per run, Δ = mean − REF's mean and
@@ -74,6 +75,17 @@ def window_mean(series_csv, column, steady_from):
     return sum(vals) / len(vals) if vals else float("nan")
 
 
+def peak_friction(series_csv, n=5):
+    """Largest n-sample running mean of F_s/F_n over the whole run, and its strain."""
+    rows = [(float(r["strain"]), float(r["friction"])) for r in csv.DictReader(open(series_csv))]
+    best = (float("nan"), float("nan"))
+    for i in range(len(rows) - n + 1):
+        m = sum(f for _, f in rows[i : i + n]) / n
+        if not m <= best[0]:
+            best = (m, rows[i + n // 2][0])
+    return best
+
+
 def fmt(me, digits):
     m, e = me["mean"], me["error"]
     return f"{m:.{digits}f} ± {e:.{digits}f}"
@@ -90,6 +102,7 @@ def row(run):
     i_global = v / h * scale
     g_band, y_band = band_rate(os.path.join(run, "layers.csv"), steady_from)
     i_band = g_band * scale
+    f_peak, g_peak = peak_friction(os.path.join(run, "series.csv"))
     return [
         os.path.basename(os.path.normpath(run)),
         f"{s['dt']:.3e}",
@@ -100,6 +113,7 @@ def row(run):
         fmt(ss["kinetic_energy"], 4),
         f"{i_global:.2e}",
         f"{i_band:.2e} (y/h {y_band:.2f})",
+        f"{f_peak:.3f} ({g_peak:.3f})",
         f"{s['start']['stress_ratio']:.3f}",
         f"{s['wall_time']:.0f}",
     ]
@@ -129,7 +143,7 @@ def compare(ref, runs):
 
 
 def main(runs):
-    head = ["case", "Δt (s)", "F_s/F_n", "e", "C_m", "θ_σ (°)", "E_kin (J)", "I global", "I band", "σ_xx/σ_yy start", "wall (s)"]
+    head = ["case", "Δt (s)", "F_s/F_n", "e", "C_m", "θ_σ (°)", "E_kin (J)", "I global", "I band", "peak F_s/F_n (γ)", "σ_xx/σ_yy start", "wall (s)"]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for run in runs:
