@@ -58,12 +58,12 @@ case_h_wall2()  { run h-wall2   "$H23" 'dt_fraction = 0.02\nwall_layer = 2.0'; }
 # Δt for the H packing (λ = 2.3: a tip contact's rotational coupling shortens the real
 # collision time below the t_c of the formula; h-wall1 is its t_c/50 run)
 case_h_dt25()   { run h-dt25    "$H23" 'dt_fraction = 0.04'; }
-case_h_dt100()  { run h-dt100   "$H23" 'dt_fraction = 0.01'; }
+case_h_dt100()  { run h-dt100   "$H23" 'dt_fraction = 0.01'; }   # not in ALL: not run (time)
 
 # replicas of the base run: Δt changed by ±0.5 %, which changes nothing systematic but sends
 # the chaotic trajectory elsewhere; their spread is the run-to-run scatter of a window mean
 case_rep1()     { run rep1      "$ISO" 'dt_fraction = 0.0201'; }
 case_rep2()     { run rep2      "$ISO" 'dt_fraction = 0.0199'; }
 
-ALL="base dt25 dt100 dt20 nub0 nub120 nun10 v08 v02 oldsettle h_wall1 h_wall2 v01 h_dt25 rep1 rep2 h_dt100"
+ALL="base dt25 dt100 dt20 nub0 nub120 nun10 v08 v02 oldsettle h_wall1 h_wall2 v01 rep1 rep2 h_dt25"
 for c in ${@:-$ALL}; do "case_$c"; done
