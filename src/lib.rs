@@ -33,6 +33,7 @@ pub mod sample;
 pub mod schedule;
 pub mod shear;
 pub mod signals;
+pub mod study;
 pub mod simulation;
 pub mod spawn;
 pub mod state;

@@ -4,7 +4,8 @@
 //!   packing file;
 //! * `polydem shear … --out DIR` ([`shear`]): the periodic shear cell (`--from CHECKPOINT`
 //!   branches a new run from a saved state);
-//! * `polydem resume OUT` ([`resume`]): continue a run from its checkpoint.
+//! * `polydem resume OUT` ([`resume`]): continue a run from its checkpoint;
+//! * `polydem study run|slurm|status|collect FILE` ([`study`]): many runs from one study file.
 //!
 //! Every error names the bad option or value and the allowed range and exits non-zero
 //! without a panic; the exit codes are those of [`crate::signals`] (0 completed, 1 a file
@@ -14,6 +15,7 @@
 pub mod generate;
 pub mod resume;
 pub mod shear;
+pub mod study;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -39,6 +41,9 @@ pub enum Command {
     /// Continue a shear run from its checkpoint (OUT/checkpoint.cbor), bit for bit as if it
     /// had never stopped; with --strain, extend a finished run.
     Resume(resume::ResumeArgs),
+    /// Many runs from one study file (base configuration, axes, rows): run them here N at a
+    /// time or as a Slurm job array, see where they stand, collect their statistics.
+    Study(study::StudyArgs),
 }
 
 /// Why a command did not complete.
@@ -114,6 +119,7 @@ where
         Command::Generate(a) => generate::run(&a),
         Command::Shear(a) => exit_code(shear::run(a)),
         Command::Resume(a) => exit_code(resume::run(a)),
+        Command::Study(a) => study::run(a),
     }
 }
 
