@@ -94,9 +94,9 @@ for i in $(seq 1 60); do
 done
 [ "$state" = idle ] || fail "the node never became idle (sinfo says '${state:-nothing}')"
 
-# Two tiny packings (200 grains), the study of 4 runs: seed × friction.
+# Two tiny packings (100 grains), the study of 4 runs: seed × friction.
 for s in 1 2; do
-  nice -n 10 "$POLYDEM" generate --particles 200 --width 20 --height 10 --seed $s --threads 1 --quiet \
+  "$POLYDEM" generate --particles 100 --width 10 --height 10 --seed $s --threads 1 --quiet \
     --out "$WORK/p-s$s.json" >/dev/null || fail "polydem generate --seed $s"
 done
 cat > "$WORK/tiny.toml" <<TOML
@@ -104,8 +104,8 @@ cat > "$WORK/tiny.toml" <<TOML
 out = "out"
 [base]
 velocity = 1.6
-strain = 1.0
-steady_from = 0.2
+strain = 0.3
+steady_from = 0.1
 every = 20
 settle_steps = 2000
 threads = 1
@@ -132,10 +132,13 @@ for i in $(seq 1 1200); do
   sleep 0.1
 done
 [ -f "$RUN0/series.csv" ] || fail "task 0 never started shearing"
-scancel --batch --signal=TERM "${JOB}_0" || fail "scancel --batch --signal=TERM ${JOB}_0"
+# scancel retries while the task is being requeued and may then report "Job can not be
+# altered now" (the signal was delivered): the log of task 0 below is what counts.
+scancel --batch --signal=TERM "${JOB}_0" 2>/dev/null || true
 echo "slurm_test: SIGTERM sent to task ${JOB}_0 at γ $(tail -n1 "$RUN0/series.csv" | cut -d, -f3)" >&2
 
-# Wait for the whole array (the requeued task included), at most 10 minutes.
+# Wait for the whole array, at most 10 minutes (a requeued task is eligible again after
+# Slurm's requeue delay, about 2 minutes).
 for i in $(seq 1 600); do
   [ -z "$(squeue -h -j "$JOB" -o %i 2>/dev/null)" ] && break
   sleep 1

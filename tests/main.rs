@@ -28,3 +28,4 @@ mod schedule;
 mod shear;
 mod shear_cli;
 mod state;
+mod study;
