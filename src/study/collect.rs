@@ -35,6 +35,20 @@ pub const QUANTITIES: [&str; 10] = [
     "mean_rotation",
 ];
 
+/// Column heads of [`QUANTITIES`] in the Markdown table (distinct from the axes' keys).
+pub const LABELS: [&str; 10] = [
+    "F_s/F_n",
+    "e",
+    "C_m",
+    "z (no rattlers)",
+    "σ_xx/σ_yy",
+    "θ_σ (°)",
+    "θ_F (°)",
+    "θ_I (°)",
+    "fabric deviator",
+    "mean rotation (rad)",
+];
+
 /// Mean and standard error.
 type Stat = Option<(f64, f64)>;
 
@@ -122,8 +136,8 @@ pub fn tables(study: &Study) -> (String, String, Option<(String, String)>) {
     let mut csv = csv_head.join(",") + "\n";
     let mut md_head = headers(study, None);
     md_head.extend(["state".into(), "γ reached".into()]);
-    md_head.extend(QUANTITIES.iter().map(|q| q.to_string()));
-    md_head.push("band width".into());
+    md_head.extend(LABELS.iter().map(|q| q.to_string()));
+    md_head.push("band width / h".into());
     let mut md = format!("| {} |\n|{}\n", md_head.join(" | "), "---|".repeat(md_head.len()));
     for (r, c) in &rows {
         let mut f: Vec<String> = keys_of(study, r, None).iter().map(|s| csv_field(s)).collect();
@@ -180,8 +194,8 @@ fn seed_tables(study: &Study, rows: &[(&Run, Collected)]) -> (String, String) {
     let mut csv = csv_head.join(",") + "\n";
     let mut md_head = head.clone();
     md_head.extend(["seeds (completed)".into()]);
-    md_head.extend(QUANTITIES.iter().map(|q| q.to_string()));
-    md_head.push("band width".into());
+    md_head.extend(LABELS.iter().map(|q| q.to_string()));
+    md_head.push("band width / h".into());
     let mut md = format!("| {} |\n|{}\n", md_head.join(" | "), "---|".repeat(md_head.len()));
     for (key, members) in &groups {
         let done = members.iter().filter(|c| c.state == "completed").count();

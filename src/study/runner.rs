@@ -116,6 +116,12 @@ pub fn run(study: &Study, jobs: usize, exe: &Path, report_every: Duration) -> Re
                             tally.stopped += 1;
                             "stopped, checkpoint written".to_string()
                         }
+                        // Our SIGTERM reached it before it could handle signals: nothing
+                        // to continue from yet, not a failure (the next study run starts it).
+                        None if forwarded => {
+                            tally.stopped += 1;
+                            "stopped before its first checkpoint".to_string()
+                        }
                         _ => {
                             tally.failed += 1;
                             let tail = log_tail(&r.dir);
