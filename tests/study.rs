@@ -23,7 +23,9 @@ fn packings() -> &'static PathBuf {
     DIR.get_or_init(|| {
         let dir = tmp("packings");
         for s in [1, 2] {
-            crate::common::shrunk_tessellation(200, 20.0, 10.0, s, 0.9).write(dir.join(format!("p-s{s}.json"))).unwrap();
+            crate::common::shrunk_tessellation(200, 20.0, 10.0, s, 0.9)
+                .write(dir.join(format!("p-s{s}.json")))
+                .unwrap();
         }
         dir
     })
@@ -77,12 +79,15 @@ fn study_expansion_of_axes_and_rows_names_directories() {
     let s = Study::parse(text, Path::new("x.toml")).unwrap();
     assert_eq!(s.runs.len(), 8);
     let names: Vec<&str> = s.runs.iter().map(|r| r.name.as_str()).collect();
-    assert_eq!(&names[..4], [
-        "iso_friction-0.3_velocity-0.1",
-        "iso_friction-0.3_velocity-0.4",
-        "iso_friction-0.5_velocity-0.1",
-        "iso_friction-0.5_velocity-0.4"
-    ]);
+    assert_eq!(
+        &names[..4],
+        [
+            "iso_friction-0.3_velocity-0.1",
+            "iso_friction-0.3_velocity-0.4",
+            "iso_friction-0.5_velocity-0.1",
+            "iso_friction-0.5_velocity-0.4"
+        ]
+    );
     assert_eq!(names[4], "aspect-2.3_orientation-H_friction-0.3_velocity-0.1");
     let r = &s.runs[6];
     assert_eq!((r.config.friction, r.config.velocity, r.config.aspect), (0.5, 0.1, 2.3));
@@ -91,7 +96,8 @@ fn study_expansion_of_axes_and_rows_names_directories() {
     assert_eq!(r.dir, Path::new("o").join(&r.name));
     assert_eq!(s.runs[1].config.packing.as_deref(), Some(Path::new("data/packing-iso-1500-s1.json")));
     // Axes only; a template; no axes and no rows: one run.
-    let s = Study::parse("[base]\npacking = \"p-s{seed}.json\"\n[axes]\nseed = [3, 4]\n", Path::new("d/s.toml")).unwrap();
+    let s =
+        Study::parse("[base]\npacking = \"p-s{seed}.json\"\n[axes]\nseed = [3, 4]\n", Path::new("d/s.toml")).unwrap();
     assert_eq!(s.out, Path::new("out/s"));
     assert_eq!(s.runs[1].config.packing.as_deref(), Some(Path::new("p-s4.json")));
     assert_eq!(s.runs[1].name, "seed-4");
@@ -140,8 +146,10 @@ fn study_run_jobs_2_rerun_skips_and_collect_is_deterministic() {
     let status = String::from_utf8_lossy(&study(&["status"], file).stdout).into_owned();
     assert!(status.contains("4/4 completed"), "{status}");
     ok(&study(&["collect"], file));
-    let first: Vec<Vec<u8>> =
-        ["collected.csv", "collected.md", "collected_seeds.csv"].iter().map(|f| std::fs::read(out.join(f)).unwrap()).collect();
+    let first: Vec<Vec<u8>> = ["collected.csv", "collected.md", "collected_seeds.csv"]
+        .iter()
+        .map(|f| std::fs::read(out.join(f)).unwrap())
+        .collect();
     ok(&study(&["collect"], file));
     for (i, f) in ["collected.csv", "collected.md", "collected_seeds.csv"].iter().enumerate() {
         assert_eq!(first[i], std::fs::read(out.join(f)).unwrap(), "{f} differs between two collections");

@@ -243,14 +243,7 @@ impl Study {
                 let text = toml::to_string(&table).map_err(|e| format!("{whence}: {e}"))?;
                 let config = ShearConfig::from_toml(&text).map_err(|e| format!("{whence}: {e}"))?;
                 config.validate().map_err(|e| format!("{whence}: {e}"))?;
-                runs.push(Run {
-                    index: runs.len(),
-                    dir: out.join(&name),
-                    name,
-                    row: row_name,
-                    axis_values,
-                    config,
-                });
+                runs.push(Run { index: runs.len(), dir: out.join(&name), name, row: row_name, axis_values, config });
             }
         }
         let mut names: Vec<&str> = runs.iter().map(|r| r.name.as_str()).collect();
@@ -263,7 +256,9 @@ impl Study {
 
     /// Run `k` (the Slurm array task id), or an error naming the range.
     pub fn run(&self, k: usize) -> Result<&Run, String> {
-        self.runs.get(k).ok_or_else(|| format!("run {k}: the study has runs 0 to {}", self.runs.len().saturating_sub(1)))
+        self.runs
+            .get(k)
+            .ok_or_else(|| format!("run {k}: the study has runs 0 to {}", self.runs.len().saturating_sub(1)))
     }
 
     /// Write every run's directory and `config.toml` (not for a run that has started: one

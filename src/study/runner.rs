@@ -126,11 +126,18 @@ pub fn run(study: &Study, jobs: usize, exe: &Path, report_every: Duration) -> Re
                             tally.failed += 1;
                             let tail = log_tail(&r.dir);
                             state::record_failure(&r.dir, code, &tail);
-                            format!("FAILED ({}; see {})", code.map_or("a signal".into(), |c| format!("exit {c}")), r.dir.join(state::LOG_FILE).display())
+                            format!(
+                                "FAILED ({}; see {})",
+                                code.map_or("a signal".into(), |c| format!("exit {c}")),
+                                r.dir.join(state::LOG_FILE).display()
+                            )
                         }
                     };
                     let strain = state::strain_reached(&r.dir).map_or("-".into(), |g| format!("{g:.4}"));
-                    eprintln!("[{}] {}: {word} at γ {strain} of {} after {secs:.1} s", a.index, r.name, r.config.strain);
+                    eprintln!(
+                        "[{}] {}: {word} at γ {strain} of {} after {secs:.1} s",
+                        a.index, r.name, r.config.strain
+                    );
                     active.swap_remove(k);
                 }
                 Err(e) => return Err(format!("waiting for run {}: {e}", a.index)),

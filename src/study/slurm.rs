@@ -62,7 +62,10 @@ pub fn script(study: &Study, o: &ScriptOptions) -> String {
     let name = study.path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or("study".into());
     let mut s = String::new();
     s += "#!/bin/bash\n";
-    s += &format!("# polydem study {}: {n} runs, one array task each (written by `polydem study slurm`).\n", study.path.display());
+    s += &format!(
+        "# polydem study {}: {n} runs, one array task each (written by `polydem study slurm`).\n",
+        study.path.display()
+    );
     s += "# Each task runs or resumes its run; cut by SIGTERM before the time limit it writes its\n";
     s += "# checkpoint and requeues itself, and the requeued task resumes where it stopped.\n";
     s += &format!("#SBATCH --job-name=polydem-{name}\n");
