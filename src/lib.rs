@@ -33,10 +33,10 @@ pub mod sample;
 pub mod schedule;
 pub mod shear;
 pub mod signals;
-pub mod study;
 pub mod simulation;
 pub mod spawn;
 pub mod state;
+pub mod study;
 pub mod tables;
 
 #[path = "../systems/mod.rs"]
