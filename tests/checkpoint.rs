@@ -8,6 +8,7 @@
 //! * the blow-up guard stops a run at the sample after a grain is kicked to 1 km/s and keeps
 //!   the last good checkpoint.
 
+use crate::common::summary_less_wall_time;
 use polydem::sample::Packing;
 use polydem::shear::checkpoint::{FILE_NAME, ShearCheckpoint, Stage};
 use polydem::shear::resume::{ResumeOptions, change_time_step};
@@ -65,16 +66,6 @@ const FILES: [&str; 9] = [
     "packing_end.json",
     "summary.json",
 ];
-
-/// `summary.json` without the wall-clock entries.
-fn summary_less_wall_time(dir: &Path) -> serde_json::Value {
-    let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    let m = v.as_object_mut().unwrap();
-    m.remove("wall_time");
-    m.remove("particle_steps_per_second");
-    v
-}
 
 fn assert_same_files(a: &Path, b: &Path) {
     for f in FILES {

@@ -117,3 +117,13 @@ pub fn shrunk_tessellation(n: usize, w: f64, h: f64, seed: u64, shrink: f64) -> 
         grains,
     }
 }
+
+/// A run's `summary.json` without its wall-clock entries (what a resumed run must match).
+pub fn summary_less_wall_time(dir: &std::path::Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let m = v.as_object_mut().unwrap();
+    m.remove("wall_time");
+    m.remove("particle_steps_per_second");
+    v
+}

@@ -4,6 +4,7 @@
 //! rows, a checkpoint that reads), and resuming after each kill ends with the straight run's
 //! series, byte for byte (rows neither repeated nor skipped).
 
+use crate::common::summary_less_wall_time;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::OnceLock;
@@ -76,15 +77,6 @@ fn wait_for(file: &Path, lines: usize) {
         assert!(t0.elapsed().as_secs() < 120, "{} never appeared", file.display());
         std::thread::sleep(Duration::from_millis(20));
     }
-}
-
-fn summary_less_wall_time(dir: &Path) -> serde_json::Value {
-    let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    let m = v.as_object_mut().unwrap();
-    m.remove("wall_time");
-    m.remove("particle_steps_per_second");
-    v
 }
 
 fn assert_same_as_straight(dir: &Path) {
