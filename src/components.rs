@@ -152,6 +152,52 @@ impl Wall {
     }
 }
 
+/// A stress servo on one axis of a wall ([`crate::systems::walls::stress_servo`], every
+/// step, before the walls' equations of motion): the wall's applied force on the axis of
+/// `inward` becomes
+///
+/// ```text
+/// F = inward · σ L (1 − u / v_r)
+/// ```
+///
+/// with `L` the current length of the side the wall pushes (the distance between the inner
+/// faces of the two walls across it, m), `u` the wall's inward speed (m/s; or
+/// [`StressServo::reference_speed`] when an experiment sets it) and `v_r` the relaxation
+/// speed. The `1 − u/v_r` term is a viscous wall damping (coefficient `σ L / v_r`, N·s/m)
+/// that makes the wall a servo instead of a mass ringing against the packing; it vanishes
+/// at rest, where the wall feels exactly `σ L`. A wall that touches nothing approaches at
+/// `v_r`.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct StressServo {
+    /// Inward unit normal of the wall: ±x or ±y (the servoed axis).
+    pub inward: DVec2,
+    /// Target stress σ, N/m (2D).
+    pub sigma: f64,
+    /// Member grains of the two walls across the side (the lower, then the higher along the
+    /// other axis).
+    pub span: [Entity; 2],
+    /// Distance from each of those members' centroids to its inner face, m.
+    pub inset: [f64; 2],
+    /// Relaxation speed `v_r`, m/s.
+    pub relax_speed: f64,
+    /// Inward speed used in the damping term instead of the wall's own, m/s (`None`: its
+    /// own); a box that damps its walls together sets it every step.
+    pub reference_speed: Option<f64>,
+}
+
+impl StressServo {
+    /// The axis the servo drives: 0 (x) or 1 (y).
+    pub fn axis(&self) -> usize {
+        if self.inward.x != 0.0 { 0 } else { 1 }
+    }
+
+    /// The current side length `L` from the span members' centroids `lo`, `hi` (m).
+    pub fn length(&self, lo: DVec2, hi: DVec2) -> f64 {
+        let k = 1 - self.axis();
+        (hi[k] - self.inset[1]) - (lo[k] + self.inset[0])
+    }
+}
+
 /// The two grains of a contact, ordered so that `id_i < id_j`. The force stored in
 /// [`ContactForce`] acts on `j`; `i` receives its opposite.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]

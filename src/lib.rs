@@ -22,8 +22,10 @@
 pub mod checkpoint;
 pub mod cli;
 pub mod components;
+pub mod compression;
 pub mod diagnostics;
 pub mod engine;
+pub mod experiment;
 pub mod geometry;
 pub mod laws;
 pub mod measure;

@@ -8,8 +8,8 @@
 //! | [`StepSet::Detection`] | [`DetectionSystems`]: prepare → broad → narrow → contacts |
 //! | [`StepSet::Forces`] | [`ForceSystems`]: reset → body → contact → modify → accumulate → wall → post |
 //! | [`StepSet::Correct`] | [`CorrectSystems`]: integrator corrector / second half-kick; wall equations of motion |
-//! | [`StepSet::Measure`] | measurements into resources (no I/O) |
-//! | [`StepSet::Output`] | writers and recorders |
+//! | [`StepSet::Measure`] | [`MeasureSystems`]: prepare → compute → derive; measurements into resources (no I/O) |
+//! | [`StepSet::Output`] | [`OutputSystems`]: series → record; writers and recorders |
 //! | [`StepSet::Last`] | clock advance; nothing else (a stable hook) |
 
 use bevy_ecs::prelude::*;
@@ -92,6 +92,27 @@ pub enum ForceSystems {
     Post,
 }
 
+/// Stages of [`StepSet::Measure`].
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum MeasureSystems {
+    /// What the measurements read and an experiment keeps current (its strain, the layers'
+    /// bounds).
+    Prepare,
+    /// The measurements (stress, fabric, rotations, box state).
+    Compute,
+    /// Quantities derived from them (per-layer profiles).
+    Derive,
+}
+
+/// Stages of [`StepSet::Output`].
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum OutputSystems {
+    /// The experiment's series row ([`crate::experiment::SeriesPlugin`]).
+    Series,
+    /// Recorders and writers, which may log that row.
+    Record,
+}
+
 /// Configure the ladder on a schedule.
 pub fn configure_ladder(schedule: &mut Schedule) {
     use StepSet::*;
@@ -100,6 +121,9 @@ pub fn configure_ladder(schedule: &mut Schedule) {
     schedule.configure_sets((CorrectSystems::Grains, CorrectSystems::Walls).chain().in_set(Correct));
     use DetectionSystems as D;
     schedule.configure_sets((D::Prepare, D::Broad, D::Narrow, D::Contacts).chain().in_set(Detection));
+    use MeasureSystems as M;
+    schedule.configure_sets((M::Prepare, M::Compute, M::Derive).chain().in_set(Measure));
+    schedule.configure_sets((OutputSystems::Series, OutputSystems::Record).chain().in_set(Output));
     use ForceSystems as F;
     schedule.configure_sets(
         (F::Reset, F::Body, F::Contact, F::Modify, F::Accumulate, F::Wall, F::Post).chain().in_set(Forces),

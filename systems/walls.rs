@@ -2,7 +2,8 @@
 //!
 //! A wall integrates its own motion with semi-implicit Euler: in the corrector its free
 //! axes get `v += (F_members + F_applied)/M · Δt`; in the next predictor the wall and its
-//! members are displaced by `v Δt`. Prescribed axes keep their velocity.
+//! members are displaced by `v Δt`. Prescribed axes keep their velocity. A wall axis under
+//! a [`StressServo`] is a free axis whose applied force [`stress_servo`] sets every step.
 
 use bevy_ecs::prelude::*;
 
@@ -63,6 +64,22 @@ pub fn wall_correct(clock: Res<Clock>, mut walls: Query<&mut Wall>) {
         }
         if let AxisControl::Force(applied) = w.y {
             w.velocity.y += (fy + applied) / mass * dt;
+        }
+    }
+}
+
+/// Set the applied force of every servoed wall axis to `σ L (1 − u/v_r)` along its inward
+/// normal ([`StressServo`]); runs in `ForceSystems::Post`, after the wall forces are summed.
+pub fn stress_servo(mut walls: Query<(&mut Wall, &StressServo)>, members: Query<&Position, With<WallMember>>) {
+    for (mut wall, servo) in &mut walls {
+        let pos = |e: Entity| members.get(e).map_or(DVec2::ZERO, |p| p.0);
+        let length = servo.length(pos(servo.span[0]), pos(servo.span[1]));
+        let u = servo.reference_speed.unwrap_or_else(|| wall.velocity.dot(servo.inward));
+        let f = servo.inward * (servo.sigma * length * (1.0 - u / servo.relax_speed));
+        if servo.axis() == 0 {
+            wall.x = AxisControl::Force(f.x);
+        } else {
+            wall.y = AxisControl::Force(f.y);
         }
     }
 }

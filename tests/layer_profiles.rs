@@ -10,6 +10,7 @@ use polydem::measure::Tensor2;
 use polydem::measure::layers::{LayerGrain, layer_profiles, strip_area};
 use polydem::measure::localisation::Layers;
 use polydem::prelude::*;
+use polydem::compression::*;
 use polydem::sample::*;
 use polydem::shear::layers::LayerSeries;
 use polydem::shear::*;

@@ -3,6 +3,7 @@
 //! isotropic state the sample was compressed to (σ_xx/σ_yy = 1 ± 0.1, the bound; the
 //! older settle gave 0.69 iso, 0.42 H, 0.59 V).
 
+use polydem::compression::*;
 use polydem::sample::*;
 use polydem::shear::run::StartState;
 use polydem::shear::*;

@@ -4,7 +4,7 @@
 //! polydem generate --particles 1500 --aspect 2.3 --orientation H --seed 1 --out h.json
 //! ```
 //!
-//! Pipeline and defaults: [`crate::sample::generate`] (loose sample, compression with
+//! Pipeline and defaults: [`crate::compression::generate`] (loose sample, compression with
 //! four walls and μ = 0, then μ restored in the stored material). Progress goes to stderr
 //! (about every 10 s), the summary to stdout. 1500 grains take a few minutes on two cores.
 
@@ -14,10 +14,10 @@ use std::process::ExitCode;
 
 use super::{number_above, number_in};
 use crate::params::Material;
-use crate::sample::compress::{CompressParams, StopCriterion};
+use crate::compression::{CompressParams, StopCriterion, generate};
 use crate::sample::loose::{LooseParams, box_aspect_note};
 use crate::sample::tessellation::TessellationParams;
-use crate::sample::{Orientation, generate, shape_summary, svg};
+use crate::sample::{Orientation, shape_summary, svg};
 
 /// Options of `polydem generate` (units in brackets).
 #[derive(Args, Debug, Clone)]

@@ -282,21 +282,13 @@ pub fn report(o: &RunOutcome, cfg: &ShearConfig, out: &std::path::Path) {
     }
     println!("outputs in {}", out.display());
     for r in &o.recording {
-        let cost = r.log_seconds + r.finish_seconds + r.background_cpu_seconds;
         println!(
-            "recording {}: {} frames, {:.2} MB ({:.0} kB/frame); {:.1} ms/frame in the recorder system \
-             (+ {:.2} s for {} samples of the series), {:.1} ms/frame on background threads, {:.2} s closing: \
-             {:.2} % of the wall time",
+            "recording {}: {} frames, {:.2} MB; {:.1} ms/frame in the recorder system, {:.2} s closing",
             r.path,
             r.frames,
             r.bytes as f64 / 1e6,
-            r.bytes_per_frame() / 1e3,
             1e3 * r.seconds_per_frame(),
-            r.series_seconds,
-            r.samples,
-            1e3 * r.background_cpu_seconds / r.frames.max(1) as f64,
             r.finish_seconds,
-            100.0 * cost / o.wall_time.max(1e-9)
         );
     }
 }

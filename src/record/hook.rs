@@ -1,48 +1,64 @@
-//! The shear driver's two calls: [`start`] inserts the writers a configuration asks for
-//! (`rrd`, `vtk`) when shearing begins, [`finish`] removes and closes them at the end of the
-//! run, however it ended (completed, Ctrl-C, time-step failure).
+//! An experiment's two calls: [`start`] inserts the writers a [`RecordRequest`] asks for
+//! (`rrd`, `vtk`), [`finish`] removes and closes them at the end of the run, however it
+//! ended (completed, a signal, a time-step failure).
 
 use bevy_ecs::prelude::*;
+use std::path::PathBuf;
 
 use super::vtk::VtkWriter;
-use super::{RecordError, RecordStats, frame_interval};
-use crate::shear::ShearConfig;
+use super::{ColourBy, ForceFilter, RecordError, RecordStats, SeriesLine};
 
-/// Insert the writers of `config` into `world`. Frames every [`frame_interval`] steps of
-/// `config.rrd_every` over the `total` shear steps, on the sampling grid `sample_every`;
-/// returns that interval (0 when nothing is recorded).
-pub fn start(config: &ShearConfig, world: &mut World, total: u64, sample_every: u64) -> Result<u64, RecordError> {
-    if config.rrd.is_none() && config.vtk.is_none() {
-        return Ok(0);
+/// The recordings an experiment asks for.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RecordRequest {
+    /// The `.rrd` file, if any.
+    pub rrd: Option<PathBuf>,
+    /// The VTK directory, if any.
+    pub vtk: Option<PathBuf>,
+    /// Frame interval, steps (frames in the steps completing a multiple of it).
+    pub every: u64,
+    /// What colours the free grains (rrd).
+    pub colour: ColourBy,
+    /// Which contacts the force-chain layer draws (rrd).
+    pub forces: ForceFilter,
+    /// Name shown by the viewer (rrd).
+    pub recording_name: String,
+    /// The time series logged (rrd).
+    pub series: Vec<SeriesLine>,
+}
+
+/// Insert the writers of `request` into `world` (nothing when it asks for none). The fast
+/// engine synchronises at the frames.
+pub fn start(request: &RecordRequest, world: &mut World) -> Result<(), RecordError> {
+    if request.rrd.is_none() && request.vtk.is_none() {
+        return Ok(());
     }
-    let every = frame_interval(config.rrd_every, total, sample_every);
     // Frames read the components: the fast engine synchronises at them.
-    world.get_resource_or_insert_with(crate::engine::SyncPoints::default).0.push(every);
+    world.get_resource_or_insert_with(crate::engine::SyncPoints::default).0.push(request.every);
     #[cfg(feature = "rerun")]
-    if let Some(path) = &config.rrd {
+    if let Some(path) = &request.rrd {
         use super::rrd::{RrdOptions, RrdRecorder};
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| RecordError::at(dir, e))?;
         }
         let options = RrdOptions {
-            every,
-            colour: config.rrd_colour.parse().map_err(RecordError)?,
-            forces: config.rrd_forces.parse().map_err(RecordError)?,
-            recording_name: format!(
-                "polydem shear: {} grains, λ = {}, {}, seed {}",
-                world.query::<&crate::components::ParticleId>().iter(world).count(),
-                config.aspect,
-                config.orientation,
-                config.seed
-            ),
+            every: request.every,
+            colour: request.colour,
+            forces: request.forces,
+            recording_name: request.recording_name.clone(),
+            series: request.series.clone(),
             ..RrdOptions::default()
         };
         world.insert_resource(RrdRecorder::create(path, options)?);
     }
-    if let Some(dir) = &config.vtk {
-        world.insert_resource(VtkWriter::create(dir, every)?);
+    #[cfg(not(feature = "rerun"))]
+    if let Some(path) = &request.rrd {
+        return Err(RecordError::at(path, "this build has no `rerun` feature"));
     }
-    Ok(every)
+    if let Some(dir) = &request.vtk {
+        world.insert_resource(VtkWriter::create(dir, request.every)?);
+    }
+    Ok(())
 }
 
 /// Remove and close the writers; their statistics (rrd first). Every writer is closed even

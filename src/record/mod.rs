@@ -8,10 +8,10 @@
 //!
 //! * Frames (geometry) are written every `every` steps, counted like
 //!   [`crate::measure::MeasureEvery`]: a frame is taken in the step that completes a multiple
-//!   of `every` steps. The shear driver makes `every` a multiple of the sampling interval
+//!   of `every` steps. The shear run makes `every` a multiple of the sampling interval
 //!   ([`frame_interval`]), so each frame sees this step's per-grain measurements.
-//! * The Rerun time series are logged at every sample (every step that refreshed
-//!   [`crate::shear::MacroSample`]), with exactly the values of `series.csv`.
+//! * The Rerun time series are logged at every fresh row of the experiment's series
+//!   ([`crate::experiment::LatestRow`]), with exactly its values (those of its CSV file).
 //! * Finishing (flush, footer, `.pvd` collection) is explicit ([`finish`]) and also happens
 //!   when the writer resource is dropped, so an interrupted or failed run keeps a valid file.
 
@@ -19,9 +19,7 @@ use bevy_ecs::prelude::*;
 use serde::Serialize;
 use std::path::Path;
 
-use crate::schedule::StepSet;
-use crate::shear::ShearConfig;
-use crate::shear::config::ConfigError;
+use crate::schedule::OutputSystems;
 use crate::simulation::{Plugin, SimulationBuilder};
 
 pub mod colour;
@@ -32,7 +30,26 @@ pub mod rrd;
 pub mod vtk;
 
 pub use frame::{ContactState, Frame, FrameQuery, GrainState};
-pub use hook::{finish, start};
+pub use hook::{RecordRequest, finish, start};
+
+/// One time series of a recording: a column of the experiment's series
+/// ([`crate::experiment::LatestRow`]), the entity path it is logged at and its label.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeriesLine {
+    /// Column name in [`LatestRow`].
+    pub column: String,
+    /// Entity path, below `series/`.
+    pub path: String,
+    /// Label in the viewer.
+    pub label: String,
+}
+
+impl SeriesLine {
+    /// Column `column` at `path` labelled `label`.
+    pub fn new(column: &str, path: &str, label: &str) -> Self {
+        Self { column: column.into(), path: path.into(), label: label.into() }
+    }
+}
 
 /// Whether this build can write `.rrd` recordings (the `rerun` cargo feature).
 pub const RRD_AVAILABLE: bool = cfg!(feature = "rerun");
@@ -119,11 +136,6 @@ pub struct RecordStats {
     pub series_seconds: f64,
     /// Wall time of the final flush (encoding of what was still queued, footer), s.
     pub finish_seconds: f64,
-    /// CPU time of the recorder's background threads (rrd: Rerun's batcher, batcher-to-sink
-    /// and file-writer threads, which compact, compress and write off the simulation's
-    /// threads), s; read from `/proc` on Linux before the stream closes, 0 elsewhere.
-    /// Process-wide: with two recordings open at once it sums both.
-    pub background_cpu_seconds: f64,
     /// Size of the output, bytes.
     pub bytes: u64,
 }
@@ -168,10 +180,10 @@ impl Plugin for RecordPlugin {
         let vtk = vtk::write_vtk.run_if(resource_exists::<vtk::VtkWriter>);
         #[cfg(feature = "rerun")]
         b.schedule.add_systems(
-            (rrd::record_rrd.run_if(resource_exists::<rrd::RrdRecorder>), vtk).chain().in_set(StepSet::Output),
+            (rrd::record_rrd.run_if(resource_exists::<rrd::RrdRecorder>), vtk).chain().in_set(OutputSystems::Record),
         );
         #[cfg(not(feature = "rerun"))]
-        b.schedule.add_systems(vtk.in_set(StepSet::Output));
+        b.schedule.add_systems(vtk.in_set(OutputSystems::Record));
     }
 }
 
@@ -191,22 +203,4 @@ impl RecordError {
     pub(crate) fn at(path: &Path, e: impl std::fmt::Display) -> Self {
         Self(format!("{}: {e}", path.display()))
     }
-}
-
-/// Check the recording keys of a shear configuration (`rrd_colour`, `rrd_forces`, and `rrd`
-/// in a build without the `rerun` feature).
-pub fn validate(config: &ShearConfig) -> Result<(), ConfigError> {
-    let err = |key, value: String, allowed: &str| Err(ConfigError { key, value, allowed: allowed.into() });
-    if let Some(p) = &config.rrd {
-        if !RRD_AVAILABLE {
-            return err("rrd", p.display().to_string(), "absent: this build has no `rerun` feature");
-        }
-    }
-    if config.rrd_colour.parse::<ColourBy>().is_err() {
-        return err("rrd_colour", config.rrd_colour.clone(), ColourBy::ALLOWED);
-    }
-    if config.rrd_forces.parse::<ForceFilter>().is_err() {
-        return err("rrd_forces", config.rrd_forces.clone(), ForceFilter::ALLOWED);
-    }
-    Ok(())
 }

@@ -1,4 +1,4 @@
-//! Sample generation, pure geometry part (no ECS, no simulation).
+//! Samples: their geometry (no ECS, no simulation) and their file format.
 //!
 //! Pipeline of the reference study (Peña et al. 2007, "Generation of samples"):
 //!
@@ -8,10 +8,10 @@
 //!    and for HR / VR a uniform random rotation of each grain about its centroid;
 //! 3. [`spread`]: centroids multiplied by a constant (very loose state; at least
 //!    [`rotation_safe_spread`] after random rotations);
-//! 4. [`compress`]: isotropic compression by four rigid walls ([`wall_box`]) to the target
-//!    pressure with μ = 0, then μ restored for the experiment.
+//! 4. isotropic compression by four rigid walls to the target pressure with μ = 0, then μ
+//!    restored for the experiment: a simulation, in [`crate::compression`].
 //!
-//! [`generate`] runs the whole pipeline and returns the [`Packing`] with its
+//! [`crate::compression::generate`] runs the whole pipeline and returns the [`Packing`] with its
 //! [`Preparation`] record; [`loose`] runs steps 1–3 with the defaults of the study (and the choice of the spread
 //! factor).
 //!
@@ -22,11 +22,8 @@
 //!
 //! Units: lengths m, areas m², areal density kg/m², angles rad.
 
-pub mod compress;
-mod compress_params;
 pub mod elongation;
 mod exact_json;
-pub mod generate;
 pub mod loose;
 pub mod packing_file;
 pub mod preparation;
@@ -34,14 +31,11 @@ pub mod rng;
 pub mod shape_stats;
 pub mod svg;
 pub mod tessellation;
-pub mod wall_box;
 
-pub use compress::{CompressError, CompressParams, Compressed, StopCriterion, compress, compression_simulation};
 pub use elongation::{
     Orientation, ParseOrientationError, apply_orientation, rotate_about_centroid, rotate_randomly,
     rotation_safe_spread, spread, stretch,
 };
-pub use generate::{GenerateError, Generated, generate};
 pub use loose::{
     LooseError, LooseParams, LooseSample, MIN_GRAINS, box_aspect_note, check_lattice, lattice_aspect, lattice_misfit,
     loose_sample, nearest_counts, overlap_free_spread,
@@ -57,4 +51,3 @@ pub use tessellation::{
     Domain, Tessellation, TessellationError, TessellationParams, lattice_shape, lattice_sites, lattice_spacing,
     tessellate, voronoi_cells,
 };
-pub use wall_box::{AffineDamping, BoxState, BoxWalls, WallDamping, box_state};

@@ -522,7 +522,7 @@ impl ShearConfig {
         if let Some(m) = self.settle_friction {
             check(nonneg(m) && m <= 10.0, "settle_friction", m, "0 to 10")?;
         }
-        crate::record::validate(self)?;
+        super::recording::validate(self)?;
         Ok(())
     }
 

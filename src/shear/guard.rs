@@ -19,7 +19,6 @@
 use glam::DVec2;
 
 use super::config::ShearConfig;
-use super::setup::ShearCell;
 use crate::prelude::*;
 
 /// Deepest contact deformation allowed, in mean grain diameters.
@@ -50,13 +49,12 @@ pub fn speed_scale(config: &ShearConfig, density: f64) -> f64 {
     (10.0 * config.velocity).max((config.pressure / density.max(f64::MIN_POSITIVE)).sqrt())
 }
 
-fn likely_cause(cell: &mut ShearCell, config: &ShearConfig) -> String {
-    let dt = cell.sim.clock().dt;
-    let t_c = crate::simulation::critical_time(&mut cell.sim.world).unwrap_or(f64::NAN);
+fn likely_cause(sim: &mut Simulation, d: f64, config: &ShearConfig) -> String {
+    let dt = sim.clock().dt;
+    let t_c = crate::simulation::critical_time(&mut sim.world).unwrap_or(f64::NAN);
     let fraction = t_c / dt;
-    let d = cell.geometry.mean_diameter;
-    let density = cell.sim.world.resource::<Materials>().0.first().map_or(f64::NAN, |m| m.density);
-    let inertial = config.velocity / (cell.geometry.h0.max(d)) * d * (density / config.pressure).sqrt();
+    let density = sim.world.resource::<Materials>().0.first().map_or(f64::NAN, |m| m.density);
+    let inertial = config.velocity / (sim.world.resource::<super::ShearGeometry>().h0.max(d)) * d * (density / config.pressure).sqrt();
     if fraction < 10.0 {
         format!(
             "the time step is too large for the stiffness: Δt = {dt:.3e} s is {:.3} t_c with t_c = {t_c:.3e} s (the \
@@ -77,11 +75,11 @@ fn likely_cause(cell: &mut ShearCell, config: &ShearConfig) -> String {
     }
 }
 
-/// Check `cell` (between `run` calls, components exact); `None` when all is well.
-pub fn check(cell: &mut ShearCell, config: &ShearConfig) -> Option<BlowUp> {
-    let step = cell.sim.clock().step;
-    let d = cell.geometry.mean_diameter;
-    let world = &mut cell.sim.world;
+/// Check the shear cell's simulation `sim` (between `run` calls, components exact; `d` the
+/// mean grain diameter, m); `None` when all is well.
+pub fn check(sim: &mut Simulation, d: f64, config: &ShearConfig) -> Option<BlowUp> {
+    let step = sim.clock().step;
+    let world = &mut sim.world;
     let density = world.resource::<Materials>().0.first().map_or(f64::NAN, |m| m.density);
     let u = speed_scale(config, density);
     let mut what = None;
@@ -165,7 +163,7 @@ pub fn check(cell: &mut ShearCell, config: &ShearConfig) -> Option<BlowUp> {
         }
     }
     let what = what?;
-    let cause = likely_cause(cell, config);
+    let cause = likely_cause(sim, d, config);
     Some(BlowUp { step, what, cause })
 }
 

@@ -34,7 +34,6 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::measure::systems::{measure_micro, measure_rotation_profile};
 use crate::measure::{MeasureEvery, ShearStrain, measure_due, stress::stress_of_contacts};
 use crate::prelude::*;
 use crate::simulation::{Plugin, SimulationBuilder};
@@ -184,7 +183,7 @@ fn load_moments<'a>(
 }
 
 /// Keep the rotation profile's layer bounds at the wall layers' current centroid lines
-/// ([`layer_heights`]); runs before [`measure_rotation_profile`], which reads them when an
+/// ([`layer_heights`]); runs before [`measure_rotation_profile`](crate::measure::systems::measure_rotation_profile), which reads them when an
 /// increment opens.
 pub fn follow_walls(
     geometry: Res<ShearGeometry>,
@@ -298,16 +297,8 @@ impl Plugin for ShearMeasurePlugin {
         if !b.world.contains_resource::<MeasureEvery>() {
             b.world.insert_resource(MeasureEvery(0));
         }
-        b.schedule.add_systems(
-            update_shear_strain
-                .run_if(measure_due)
-                .before(measure_micro)
-                .before(measure_rotation_profile)
-                .in_set(StepSet::Measure),
-        );
-        b.schedule.add_systems(measure_macro.run_if(measure_due).in_set(StepSet::Measure));
-        b.schedule
-            .add_systems(follow_walls.run_if(measure_due).before(measure_rotation_profile).in_set(StepSet::Measure));
+        b.schedule.add_systems((update_shear_strain, follow_walls).run_if(measure_due).in_set(MeasureSystems::Prepare));
+        b.schedule.add_systems(measure_macro.run_if(measure_due).in_set(MeasureSystems::Compute));
     }
 }
 

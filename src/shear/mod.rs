@@ -27,6 +27,7 @@ pub mod lateral;
 pub mod layers;
 pub mod measure;
 pub mod outcome;
+pub mod recording;
 pub mod output;
 pub mod resume;
 pub mod run;

@@ -32,13 +32,15 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use crate::experiment::{Advance, CsvWriter, Ending as StageEnding, LatestRow, Stage as Runner};
+
 use super::checkpoint::{FILE_NAME, RunRecord, ShearCheckpoint, Stage};
 use super::config::ShearConfig;
 use super::distributions::{write_polar, write_profile, write_rotation_pdf};
 use super::layers::{LayerSeries, LayersWriter};
 use super::measure::{MacroSample, ShearGeometry, layer_heights};
 pub use super::outcome::{Ending, RunOutcome, StartState};
-use super::series::{SeriesWriter, row, steady_state};
+use super::series::{columns, steady_state};
 use super::settle::{self, Settling};
 use super::setup::{ShearCell, build_shear_cell};
 use crate::measure::{
@@ -139,32 +141,6 @@ pub(super) fn shear_steps(strain: f64, h0: f64, velocity: f64, dt: f64) -> u64 {
     (strain * h0 / (velocity * dt)).ceil() as u64
 }
 
-/// Progress on stderr, at most twice a second.
-struct Progress {
-    enabled: bool,
-    start: Instant,
-    last: Instant,
-    done0: Option<u64>,
-}
-
-impl Progress {
-    fn new(enabled: bool) -> Self {
-        Self { enabled, start: Instant::now(), last: Instant::now(), done0: None }
-    }
-
-    fn tick(&mut self, label: &str, done: u64, total: u64, grains: usize, extra: &str) {
-        let done0 = *self.done0.get_or_insert(done);
-        if !self.enabled || self.last.elapsed().as_secs_f64() < 0.5 {
-            return;
-        }
-        self.last = Instant::now();
-        let t = self.start.elapsed().as_secs_f64();
-        let rate = (done - done0) as f64 * grains as f64 / t.max(1e-9);
-        let eta = if done > done0 { t * (total.saturating_sub(done)) as f64 / (done - done0) as f64 } else { f64::NAN };
-        eprint!("\r{label} {done}/{total} steps  {rate:.2e} particle-steps/s  ETA {eta:.0} s  {extra}    ");
-    }
-}
-
 /// A shear run in progress: the cell, the configuration and the run's record. Made by
 /// [`ShearRun::new`] (from a packing), [`ShearRun::resume`] or [`ShearRun::branch`]
 /// ([`super::resume`]); [`ShearRun::execute`] runs it to its end.
@@ -183,7 +159,7 @@ pub struct ShearRun {
     pub(super) record_frames: bool,
     /// Mean grain diameter (m) and areal density (kg/m²) of the packing.
     pub(super) sample: (f64, f64),
-    pub(super) series: Option<SeriesWriter>,
+    pub(super) series: Option<CsvWriter>,
     pub(super) layers: Option<LayersWriter>,
     session: Instant,
     last_checkpoint: Instant,
@@ -251,25 +227,30 @@ impl ShearRun {
         minutes > 0.0 && self.last_checkpoint.elapsed().as_secs_f64() >= 60.0 * minutes
     }
 
-    /// Stop now? (a signal, or the caller's `stop`).
-    fn stopping(&self, stop: &dyn Fn(&RunRecord) -> bool) -> bool {
-        interrupted() || stop(&self.record)
+    /// A stage's checks of this run: the blow-up guard ([`super::guard`]) before the step's
+    /// own diagnostics, and progress on stderr.
+    fn stage(&self, name: &str, check_every: u64, max_steps: u64, done: u64, grains: usize) -> Runner<'static> {
+        let (config, d) = (self.config.clone(), self.cell.geometry.mean_diameter);
+        Runner::new(name)
+            .check_every(check_every)
+            .max_steps(max_steps)
+            .from_step(done)
+            .progress(self.progress, grains)
+            .fail_when(move |sim| super::guard::check(sim, d, &config).map(|b| b.to_string()))
     }
 
-    fn guard(&mut self) -> bool {
-        let blow_up = super::guard::check(&mut self.cell, &self.config).map(|b| b.to_string()).or_else(|| {
-            let d = self.cell.sim.diagnostics();
-            d.failed().then(|| format!("time-step failure recorded by the step: {d:?}"))
-        });
-        if let Some(b) = blow_up {
-            if self.progress {
-                eprintln!();
+    /// Whether a check ended the stage in a failure (then reported and kept for the summary).
+    fn failed(&mut self, stage: &mut Runner, status: &str) -> bool {
+        match stage.checked(&mut self.cell.sim, status) {
+            Some(end) => {
+                if let StageEnding::Failed(what) = end.ending {
+                    eprintln!("{what}");
+                    self.failure = Some(what);
+                }
+                true
             }
-            eprintln!("{b}");
-            self.failure = Some(b);
-            return true;
+            None => false,
         }
-        false
     }
 
     /// Run to the end (end strain, stop request, blow-up). `stop(record)` is asked between
@@ -293,7 +274,7 @@ impl ShearRun {
     /// The settling stage from `steps` done; `Some(ending)` if the run ends in it.
     fn settle(
         &mut self,
-        mut steps: u64,
+        steps: u64,
         stop: &dyn Fn(&RunRecord) -> bool,
         grains: usize,
     ) -> Result<Option<Ending>, RunError> {
@@ -301,23 +282,38 @@ impl ShearRun {
         if steps == 0 {
             settle::begin(&mut self.cell, &config);
         }
-        let mut bar = Progress::new(self.progress);
-        while steps < config.settle_steps {
-            if self.stopping(stop) {
+        // Checks every 100 steps, up to the first multiple of 100 at or beyond settle_steps.
+        let (top, chunk_config) = (self.cell.top, config.clone());
+        let mut stage = self
+            .stage("settling", 100, config.settle_steps.div_ceil(100) * 100, steps, grains)
+            .chunks_with(move |sim, n| settle::run_steps(sim, top, &chunk_config, n));
+        let mut steps = steps;
+        loop {
+            if steps < config.settle_steps && stop(&self.record) {
                 return Ok(Some(Ending::Interrupted));
             }
-            let status = settle::advance(&mut self.cell, &config, steps);
-            steps += 100;
+            match stage.advance(&mut self.cell.sim) {
+                Advance::Check(done) => steps = done,
+                Advance::Ended(end) => match end.ending {
+                    StageEnding::Interrupted(_) => return Ok(Some(Ending::Interrupted)),
+                    _ => break,
+                },
+            }
+            let status = settle::check(&mut self.cell, &config, steps);
             self.record.stage = Stage::Settling { steps };
-            if self.guard() {
+            let text = match &status {
+                Settling::Going(s) => s.as_str(),
+                Settling::Settled => "settled",
+            };
+            if self.failed(&mut stage, text) {
                 return Ok(Some(Ending::Failed));
             }
             if self.checkpoint_due() {
                 self.save_checkpoint()?;
             }
-            match status {
-                Settling::Going(s) => bar.tick("settling", steps, config.settle_steps, grains, &s),
-                Settling::Settled => break,
+            if status == Settling::Settled {
+                stage.reached();
+                break;
             }
         }
         settle::finish(&mut self.cell);
@@ -367,7 +363,7 @@ impl ShearRun {
 
     fn open_files(&mut self) -> Result<(), RunError> {
         let series_path = self.out.join("series.csv");
-        let mut series = io(&series_path, SeriesWriter::create(&series_path))?;
+        let mut series = io(&series_path, CsvWriter::create(&series_path, &columns()))?;
         for r in self.record.rows() {
             io(&series_path, series.push(&r))?;
         }
@@ -382,47 +378,44 @@ impl ShearRun {
 
     /// The shear stage to its end.
     fn shear(&mut self, stop: &dyn Fn(&RunRecord) -> bool, grains: usize) -> Result<Ending, RunError> {
-        let Stage::Shearing { mut steps } = self.record.stage else { unreachable!("shear() runs after the settle") };
+        let Stage::Shearing { steps } = self.record.stage else { unreachable!("shear() runs after the settle") };
         let (total, every) = (self.record.total, self.record.every);
         if self.record_frames {
-            let frame_every =
-                crate::record::start(&self.config, &mut self.cell.sim.world, total, every).map_err(RunError::Record)?;
-            if self.progress && frame_every > 0 {
-                eprintln!("recording a frame every {frame_every} steps (samples every {every})");
+            let request = super::recording::request(&self.config, &mut self.cell.sim.world, total, every);
+            crate::record::start(&request, &mut self.cell.sim.world).map_err(RunError::Record)?;
+            if self.progress && (request.rrd.is_some() || request.vtk.is_some()) {
+                eprintln!("recording a frame every {} steps (samples every {every})", request.every);
             }
         }
         self.open_files()?;
-        let mut bar = Progress::new(self.progress);
+        let mut stage = self.stage("shear", every, total, steps, grains);
         let shear_start = Instant::now();
         let time_before = self.record.shear_time;
-        let mut ending = Ending::Completed;
-        while steps < total {
-            if self.stopping(stop) {
-                ending = Ending::Interrupted;
-                break;
+        loop {
+            if stage.steps() < total && stop(&self.record) {
+                return Ok(Ending::Interrupted);
             }
-            // Up to the next sample in one call (the engine synchronises at its end).
-            let chunk = (every - steps % every).min(total - steps);
-            self.cell.sim.run(chunk);
-            steps += chunk;
+            let advanced = stage.advance(&mut self.cell.sim);
+            let steps = stage.steps();
             self.record.stage = Stage::Shearing { steps };
             self.record.shear_time = time_before + shear_start.elapsed().as_secs_f64();
-            if steps % every == 0 {
-                let s = self.sample()?;
-                if self.guard() {
-                    ending = Ending::Failed;
-                    break;
+            match advanced {
+                Advance::Ended(end) => {
+                    return Ok(match end.ending {
+                        StageEnding::Interrupted(_) => Ending::Interrupted,
+                        _ => Ending::Completed,
+                    });
                 }
-                bar.tick("shear", steps, total, grains, &format!("γ {:.4}  F_s/F_n {:.3}", s.strain, s.friction));
-                if self.checkpoint_due() {
-                    self.save_checkpoint()?;
-                }
+                Advance::Check(_) => {}
+            }
+            let s = self.sample()?;
+            if self.failed(&mut stage, &format!("γ {:.4}  F_s/F_n {:.3}", s.strain, s.friction)) {
+                return Ok(Ending::Failed);
+            }
+            if self.checkpoint_due() {
+                self.save_checkpoint()?;
             }
         }
-        if self.progress {
-            eprintln!();
-        }
-        Ok(ending)
     }
 
     /// Record the sample just measured: a series row, the layer profiles, the polar
@@ -430,7 +423,8 @@ impl ShearRun {
     fn sample(&mut self) -> Result<MacroSample, RunError> {
         let w = &self.cell.sim.world;
         let s = *w.resource::<MacroSample>();
-        let r = row(&s, w.resource::<MicroTensors>());
+        let r = w.resource::<LatestRow>().values.clone();
+        debug_assert_eq!(w.resource::<LatestRow>().step, s.step, "the series row is this sample's");
         let ls = w.resource::<LayerSeries>().clone();
         let series_path = self.out.join("series.csv");
         if let Some(series) = self.series.as_mut() {
@@ -440,7 +434,7 @@ impl ShearRun {
         if let Some(layers) = self.layers.as_mut() {
             io(&layers_path, layers.push(s.step, s.strain, &ls))?;
         }
-        self.record.samples.push(r.to_vec());
+        self.record.samples.push(r);
         self.record.layers.push((s.step, s.strain, ls));
         if self.record.initial_polar.is_none() {
             self.record.initial_polar = Some(self.cell.sim.world.resource::<PolarDistributions>().clone());

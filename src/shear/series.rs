@@ -1,23 +1,15 @@
-//! The sampled series: `series.csv` (written row by row, flushed, so an interrupted run
-//! keeps what it computed) and the steady-state statistics of `summary.json`.
-//!
-//! Steady-state means are taken over the samples with `strain ≥ steady_from`. Samples are
-//! correlated in time, so the standard error comes from block averaging: the window is
-//! cut into [`BLOCKS`] consecutive blocks of equal length and the error of the mean is
-//! `sqrt(Σ_k (b_k − b̄)² / (B(B − 1)))` over the block means `b_k` (B = [`BLOCKS`]).
-//! Angles (`theta_*`, axial, in [0°, 180°)) are averaged as axes: the mean of the doubled
-//! angle on the circle, halved, so that 179° and 1° average to 0°, not 90°; their block
-//! means are unwrapped around the mean before the error is taken.
+//! The shear run's series: the columns of `series.csv` with their units ([`COLUMNS`]), the
+//! row of one sample ([`row`]), and the [`Series`] that fills it from the world
+//! ([`shear_series`]), written by the experiment layer ([`crate::experiment::series`]) and
+//! averaged over the steady window by [`steady_state`] (block errors, axial means for the
+//! `theta_*` columns: [`crate::experiment::statistics`]).
 
-use serde::Serialize;
 use std::collections::BTreeMap;
-use std::io::Write;
 
 use super::measure::MacroSample;
+pub use crate::experiment::MeanError;
+use crate::experiment::{Column, ColumnKind, Series};
 use crate::measure::{Anisotropy, MicroTensors, Tensor2, orientation_tensor};
-
-/// Number of blocks of the block-averaged standard error.
-pub const BLOCKS: usize = 10;
 
 /// Number of columns.
 pub const N_COLUMNS: usize = 45;
@@ -133,83 +125,29 @@ pub fn row(m: &MacroSample, micro: &MicroTensors) -> Row {
     ]
 }
 
-/// Writes `series.csv` row by row.
-pub struct SeriesWriter {
-    out: std::io::BufWriter<std::fs::File>,
+/// The columns as the experiment layer names them: `step` and `time` first, the
+/// `theta_*` directions axial.
+pub fn columns() -> Vec<Column> {
+    COLUMNS
+        .iter()
+        .map(|(name, unit)| {
+            let kind = match *name {
+                "step" => ColumnKind::Step,
+                "time" => ColumnKind::Time,
+                n if n.starts_with("theta_") => ColumnKind::Axial,
+                _ => ColumnKind::Value,
+            };
+            Column::new(name, unit, kind)
+        })
+        .collect()
 }
 
-impl SeriesWriter {
-    /// Create the file and write the header.
-    pub fn create(path: &std::path::Path) -> std::io::Result<Self> {
-        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-        let header: Vec<&str> = COLUMNS.iter().map(|c| c.0).collect();
-        writeln!(out, "{}", header.join(","))?;
-        out.flush()?;
-        Ok(Self { out })
-    }
-
-    /// Append one row and flush.
-    pub fn push(&mut self, r: &Row) -> std::io::Result<()> {
-        let mut line = format!("{}", r[0] as u64);
-        for x in &r[1..] {
-            line.push_str(&format!(",{x:.10e}"));
-        }
-        writeln!(self.out, "{line}")?;
-        self.out.flush()
-    }
-}
-
-/// Mean and block-averaged standard error of one column over the steady window.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct MeanError {
-    /// Mean.
-    pub mean: f64,
-    /// Standard error of the mean (block averaging); NaN with fewer samples than blocks.
-    pub error: f64,
-    /// Samples in the window.
-    pub samples: usize,
-}
-
-fn block_error(x: &[f64]) -> f64 {
-    let size = x.len() / BLOCKS;
-    let blocks: Vec<f64> = (0..BLOCKS).map(|b| x[b * size..(b + 1) * size].iter().sum::<f64>() / size as f64).collect();
-    let bm = blocks.iter().sum::<f64>() / BLOCKS as f64;
-    (blocks.iter().map(|b| (b - bm).powi(2)).sum::<f64>() / (BLOCKS * (BLOCKS - 1)) as f64).sqrt()
-}
-
-/// Mean and block standard error of `x`.
-pub fn mean_error(x: &[f64]) -> MeanError {
-    let n = x.len();
-    let mean = if n > 0 { x.iter().sum::<f64>() / n as f64 } else { f64::NAN };
-    let error = if n < BLOCKS { f64::NAN } else { block_error(x) };
-    MeanError { mean, error, samples: n }
-}
-
-/// Axial mean (degrees in [0, 180)) and block error of angles in degrees.
-pub fn axial_mean_error(x: &[f64]) -> MeanError {
-    let n = x.len();
-    let (s, c) = x.iter().fold((0.0, 0.0), |(s, c), a| {
-        let t = (2.0 * a).to_radians();
-        (s + t.sin(), c + t.cos())
-    });
-    let mean = (0.5 * s.atan2(c).to_degrees()).rem_euclid(180.0);
-    // Unwrap each angle to within ±90° of the mean, then the ordinary block error.
-    let unwrapped: Vec<f64> = x.iter().map(|a| mean + (a - mean + 90.0).rem_euclid(180.0) - 90.0).collect();
-    let error = if n < BLOCKS { f64::NAN } else { block_error(&unwrapped) };
-    MeanError { mean: if n > 0 { mean } else { f64::NAN }, error, samples: n }
+/// The shear run's series: [`row`] of the world's [`MacroSample`] and [`MicroTensors`].
+pub fn shear_series() -> Series {
+    Series::from_row(columns(), |w| row(w.resource::<MacroSample>(), w.resource::<MicroTensors>()).to_vec())
 }
 
 /// Steady-state statistics of every column (except step and time) over `strain ≥ from`.
 pub fn steady_state(rows: &[Row], from: f64) -> BTreeMap<String, MeanError> {
-    let window: Vec<&Row> = rows.iter().filter(|r| r[2] >= from).collect();
-    COLUMNS
-        .iter()
-        .enumerate()
-        .skip(2)
-        .map(|(k, (name, _))| {
-            let col: Vec<f64> = window.iter().map(|r| r[k]).collect();
-            let stat = if name.starts_with("theta_") { axial_mean_error(&col) } else { mean_error(&col) };
-            (name.to_string(), stat)
-        })
-        .collect()
+    crate::experiment::steady_state(&columns(), rows, 2, from)
 }

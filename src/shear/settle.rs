@@ -53,14 +53,19 @@ pub enum Settling {
     Settled,
 }
 
-/// Advance the settle by 100 steps; `steps` is the number done before. The state between
-/// calls is all in the simulation, so a settle resumed from a checkpoint continues exactly.
-pub fn advance(cell: &mut ShearCell, config: &ShearConfig, steps: u64) -> Settling {
-    for _ in 0..100 / WALL_UPDATE {
-        damp_top_wall(cell, config);
-        cell.sim.run(WALL_UPDATE);
+/// Run `n` settling steps (a multiple of [`WALL_UPDATE`]): the top wall's damping force is
+/// updated every [`WALL_UPDATE`] steps. The state between calls is all in the simulation, so a
+/// settle resumed from a checkpoint continues exactly.
+pub fn run_steps(sim: &mut Simulation, top: Entity, config: &ShearConfig, n: u64) {
+    for _ in 0..n / WALL_UPDATE {
+        damp_top_wall(sim, top, config);
+        sim.run(WALL_UPDATE);
     }
-    let steps = steps + 100;
+}
+
+/// The check after every 100 settling steps (`steps` done, including them): the period
+/// servo, then whether the packing has settled (module docs).
+pub fn check(cell: &mut ShearCell, config: &ShearConfig, steps: u64) -> Settling {
     let vy = cell.sim.world.get::<Wall>(cell.top).map_or(0.0, |w| w.velocity.y);
     let stress = cell.sim.world.resource::<MacroSample>().stress;
     let (rxx, ryy) = (stress[0] / config.pressure, stress[3] / config.pressure);
@@ -89,33 +94,10 @@ pub fn finish(cell: &mut ShearCell) {
     top.velocity.x = 0.0;
 }
 
-/// Settle `cell` in one go (module docs): [`begin`], [`advance`] until settled, `stop()`
-/// or `settle_steps`, [`finish`]. `tick(steps, status)` is called every 100 steps. Returns
-/// the steps run.
-pub fn settle(
-    cell: &mut ShearCell,
-    config: &ShearConfig,
-    mut tick: impl FnMut(u64, String),
-    stop: impl Fn() -> bool,
-) -> u64 {
-    begin(cell, config);
-    let mut steps = 0u64;
-    while steps < config.settle_steps && !stop() {
-        let status = advance(cell, config, steps);
-        steps += 100;
-        match status {
-            Settling::Going(s) => tick(steps, s),
-            Settling::Settled => break,
-        }
-    }
-    finish(cell);
-    steps
-}
-
 /// Set the top wall's applied force to the load plus `−M ν_w v` (x only when it is free).
-fn damp_top_wall(cell: &mut ShearCell, config: &ShearConfig) {
-    let normal_force = cell.sim.world.resource::<super::ShearGeometry>().normal_force;
-    let mut w = cell.sim.world.get_mut::<Wall>(cell.top).unwrap();
+fn damp_top_wall(sim: &mut Simulation, top: Entity, config: &ShearConfig) {
+    let normal_force = sim.world.resource::<super::ShearGeometry>().normal_force;
+    let mut w = sim.world.get_mut::<Wall>(top).unwrap();
     let c = w.mass * WALL_DAMPING;
     let v = w.velocity;
     w.y = AxisControl::Force(-normal_force - c * v.y);

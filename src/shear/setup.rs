@@ -171,7 +171,8 @@ pub fn build_shear_cell_with(
     Ok(ShearCell { sim, top: top_wall, bottom: bottom_wall, geometry })
 }
 
-/// The shear cell's measurements (macroscopic, micro-mechanical, per-layer) and the recorder.
+/// The shear cell's measurements (macroscopic, micro-mechanical, per-layer), its series and
+/// the recorder.
 fn install_measurements(b: &mut SimulationBuilder, config: &ShearConfig, geometry: &ShearGeometry) {
     b.world.insert_resource(geometry.clone());
     b.add_plugin(ShearMeasurePlugin);
@@ -184,11 +185,12 @@ fn install_measurements(b: &mut SimulationBuilder, config: &ShearConfig, geometr
     });
     b.world.insert_resource(super::layers::LayerSeries { layers: config.layers, ..Default::default() });
     b.schedule.add_systems(
-        super::layers::measure_layers
-            .run_if(crate::measure::measure_due)
-            .after(crate::measure::systems::measure_micro)
-            .in_set(StepSet::Measure),
+        super::layers::measure_layers.run_if(crate::measure::measure_due).in_set(MeasureSystems::Derive),
     );
+    b.add_plugin(crate::experiment::SeriesPlugin::new(
+        super::series::shear_series(),
+        crate::experiment::SeriesCadence::Measurements,
+    ));
     b.add_plugin(crate::record::RecordPlugin);
 }
 

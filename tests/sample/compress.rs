@@ -3,6 +3,7 @@
 
 use polydem::measure::{Tensor2, coordination};
 use polydem::prelude::*;
+use polydem::compression::*;
 use polydem::sample::*;
 
 fn loose(n: usize, aspect: f64, orientation: Orientation, seed: u64) -> LooseParams {

@@ -1,6 +1,7 @@
 //! The layout written into every recording (Rerun 0.36's Rust blueprint API,
-//! `rerun::blueprint`): the shear cell on the left with the branch-vector rose below it, the
-//! time series stacked on the right; the time panel on the `step` timeline, following the
+//! `rerun::blueprint`): the cell on the left with the branch-vector rose below it, the
+//! time series of [`RrdOptions::series`](super::RrdOptions::series) stacked on the right (one
+//! view per entity path below `series/`, so `series/angles/*` share one); the time panel on the `step` timeline, following the
 //! latest frame (so the file opens on the end of the run); the blueprint, selection and
 //! time panels collapsed to leave the room to the data (one click expands them; the
 //! collapsed time panel keeps its time slider).
@@ -11,18 +12,21 @@ use rerun::blueprint::{
 };
 
 /// The blueprint of a polydem recording.
-pub fn blueprint() -> Blueprint {
-    let cell = Spatial2DView::new("shear cell").with_origin("/cell");
+pub fn blueprint(lines: &[super::SeriesLine]) -> Blueprint {
+    let cell = Spatial2DView::new("cell").with_origin("/cell");
     let rose = Spatial2DView::new("branch-vector rose").with_origin("/rose");
-    let series = |name: &str, origin: &str| TimeSeriesView::new(name).with_origin(origin);
-    let plots = Vertical::new([
-        series("F_s/F_n", "/series/friction").into(),
-        series("void ratio", "/series/void_ratio").into(),
-        series("coordination", "/series/coordination").into(),
-        series("θ_F, θ_I, θ_σ (deg)", "/series/angles").into(),
-        series("mean rotation (rad)", "/series/mean_rotation").into(),
-        series("kinetic energy (J)", "/series/kinetic_energy").into(),
-    ]);
+    // One view per second path component: (origin, labels).
+    let mut views: Vec<(String, Vec<&str>)> = Vec::new();
+    for l in lines {
+        let origin = format!("/{}", l.path.split('/').take(2).collect::<Vec<_>>().join("/"));
+        match views.iter_mut().find(|v| v.0 == origin) {
+            Some(v) => v.1.push(&l.label),
+            None => views.push((origin, vec![&l.label])),
+        }
+    }
+    let plots = Vertical::new(
+        views.iter().map(|(origin, labels)| TimeSeriesView::new(labels.join(", ")).with_origin(origin.as_str()).into()),
+    );
     let left = Vertical::new([cell.into(), rose.into()]).with_row_shares([3.0, 2.0]);
     Blueprint::new(Horizontal::new([left.into(), plots.into()]).with_column_shares([3.0, 2.0]))
         .with_time_panel(

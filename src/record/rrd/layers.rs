@@ -9,7 +9,7 @@ use rerun::components::{Color, LineStrip2D, Radius};
 use rerun::datatypes::Vec2D;
 use rerun::{LineStrips2D, RecordingStream, RecordingStreamResult, SeriesLines};
 
-use super::{RrdOptions, SERIES};
+use super::{RrdOptions, SeriesLine};
 use crate::measure::{GrainMicro, PolarDistributions};
 use crate::record::colour;
 use crate::record::frame::Frame;
@@ -37,7 +37,7 @@ fn rgba(c: [u8; 4]) -> Color {
 /// (and 0.36's Rust blueprint API cannot set a view's background), so they are bright green.
 const FABRIC: [u8; 4] = [70, 230, 110, 255];
 
-/// Colours of the series, in [`SERIES`] order.
+/// Colours of the series, in the order of [`RrdOptions::series`] (repeated beyond eight).
 const SERIES_COLOURS: [[u8; 4]; 8] = [
     [31, 119, 180, 255],
     [44, 160, 44, 255],
@@ -50,10 +50,10 @@ const SERIES_COLOURS: [[u8; 4]; 8] = [
 ];
 
 /// Static data: the series styles and the rose's isotropic reference.
-pub fn log_static(stream: &RecordingStream) -> RecordingStreamResult<()> {
-    for ((_, path, label), c) in SERIES.iter().zip(SERIES_COLOURS) {
-        let style = SeriesLines::new().with_names([*label]).with_colors([rgba(c)]).with_widths([1.5]);
-        stream.log_static(*path, &style)?;
+pub fn log_static(stream: &RecordingStream, series: &[SeriesLine]) -> RecordingStreamResult<()> {
+    for (line, c) in series.iter().zip(SERIES_COLOURS.iter().cycle()) {
+        let style = SeriesLines::new().with_names([line.label.as_str()]).with_colors([rgba(*c)]).with_widths([1.5]);
+        stream.log_static(line.path.as_str(), &style)?;
     }
     let circle: Vec<DVec2> = (0..120).map(|k| DVec2::from_angle(k as f64 * std::f64::consts::TAU / 120.0)).collect();
     let reference = LineStrips2D::new([closed(&circle)])

@@ -10,7 +10,7 @@
 //! | `cell/fabric` | `LineStrips2D` | each free grain's fabric major axis, green |
 //! | `rose/branch` | `LineStrips2D` | polar density of branch-vector directions, closed |
 //! | `rose/isotropic` | `LineStrips2D` (static) | the isotropic reference (unit circle) |
-//! | `series/<column>` | `Scalars` (+ static `SeriesLines`) | `series.csv` columns, see [`SERIES`] |
+//! | `series/<column>` | `Scalars` (+ static `SeriesLines`) | columns of the experiment's series ([`RrdOptions::series`]) |
 //!
 //! Coordinates are metres with **y negated** (`[x, −y]`): Rerun's 2D views draw +y downwards
 //! and ignore view coordinates (rerun-io/rerun#1387), so the cell appears upright.
@@ -38,24 +38,12 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use super::frame::{Frame, FrameQuery};
+pub use super::SeriesLine;
 use super::{ColourBy, ForceFilter, RecordError, RecordStats, frame_due};
-use crate::measure::{GrainMicro, MicroTensors, PolarDistributions};
-use crate::shear::MacroSample;
-use crate::shear::series::{COLUMNS, row};
+use crate::experiment::LatestRow;
+use crate::measure::{GrainMicro, PolarDistributions};
 
 pub use blueprint::blueprint;
-
-/// The time series of the recording: `(series.csv column, entity path, label)`.
-pub const SERIES: [(&str, &str, &str); 8] = [
-    ("friction", "series/friction", "F_s/F_n"),
-    ("void_ratio", "series/void_ratio", "void ratio e"),
-    ("coordination", "series/coordination", "coordination C_m"),
-    ("theta_fabric", "series/angles/theta_fabric", "θ_F (deg)"),
-    ("theta_inertia", "series/angles/theta_inertia", "θ_I (deg)"),
-    ("theta_stress", "series/angles/theta_stress", "θ_σ (deg)"),
-    ("mean_rotation", "series/mean_rotation", "mean rotation (rad)"),
-    ("kinetic_energy", "series/kinetic_energy", "kinetic energy (J)"),
-];
 
 /// Options of a recording.
 #[derive(Clone, Debug, PartialEq)]
@@ -74,6 +62,8 @@ pub struct RrdOptions {
     pub force_radius: f64,
     /// Name shown by the viewer.
     pub recording_name: String,
+    /// The time series logged at every fresh row of the experiment's series.
+    pub series: Vec<SeriesLine>,
 }
 
 impl Default for RrdOptions {
@@ -85,6 +75,7 @@ impl Default for RrdOptions {
             rotation_scale: 0.2,
             force_radius: 0.02,
             recording_name: "polydem".into(),
+            series: Vec::new(),
         }
     }
 }
@@ -115,12 +106,12 @@ impl RrdRecorder {
             .batcher_config(batching)
             .recording_name(options.recording_name.clone())
             .enabled(true)
-            .with_blueprint(blueprint())
+            .with_blueprint(blueprint(&options.series))
             .save(path)
             .map_err(|e| RecordError::at(path, e))?;
         stream.set_log_time_enabled(false);
         stream.set_log_tick_enabled(false);
-        layers::log_static(&stream).map_err(|e| RecordError::at(path, e))?;
+        layers::log_static(&stream, &options.series).map_err(|e| RecordError::at(path, e))?;
         let stats = RecordStats { path: path.display().to_string(), ..RecordStats::default() };
         Ok(Self { stream: Some(stream), path: path.to_path_buf(), options, stats, scale: None, error: None })
     }
@@ -140,7 +131,6 @@ impl RrdRecorder {
         let t0 = Instant::now();
         if let Some(stream) = self.stream.take() {
             stream.flush_blocking().map_err(|e| RecordError::at(&self.path, e))?;
-            self.stats.background_cpu_seconds = background_cpu_seconds();
             drop(stream); // the last handle: joins the writer thread, which writes the footer
         }
         self.stats.finish_seconds = t0.elapsed().as_secs_f64();
@@ -158,23 +148,19 @@ impl RrdRecorder {
     }
 }
 
-/// The recorder system (in `StepSet::Output`, only while [`RrdRecorder`] exists): the time
-/// series at every fresh sample, a frame every `every` steps.
-#[allow(clippy::too_many_arguments)]
+/// The recorder system (in `OutputSystems::Record`, only while [`RrdRecorder`] exists): the
+/// time series at every fresh row of the experiment's series ([`LatestRow`], taken in this
+/// step), a frame every `every` steps.
 pub fn record_rrd(
     fq: FrameQuery,
-    sample: Option<Res<MacroSample>>,
-    micro: Option<Res<MicroTensors>>,
+    latest: Option<Res<LatestRow>>,
     grain_micro: Option<Res<GrainMicro>>,
     polar: Option<Res<PolarDistributions>>,
     mut rec: ResMut<RrdRecorder>,
     mut frame: Local<Frame>,
 ) {
-    let step = fq.clock.step + 1;
-    let fresh = match (&sample, &micro) {
-        (Some(s), Some(m)) if s.step == step => Some(row(s, m)),
-        _ => None,
-    };
+    let step = crate::experiment::cadence::completed(&fq.clock).0;
+    let fresh = latest.filter(|l| l.step == step);
     let due = frame_due(fq.clock.step, rec.options.every);
     if fresh.is_none() && !due {
         return;
@@ -182,12 +168,14 @@ pub fn record_rrd(
     let t0 = Instant::now();
     let Some(stream) = rec.stream.clone() else { return };
     stream.set_time_sequence("step", step as i64);
-    stream.set_duration_secs("sim_time", fq.clock.time + fq.clock.dt);
+    stream.set_duration_secs("sim_time", crate::experiment::cadence::completed(&fq.clock).1);
     if let Some(r) = fresh {
-        for (column, path, _) in SERIES {
-            let k = COLUMNS.iter().position(|c| c.0 == column).expect("a series.csv column");
-            let res = stream.log(path, &rerun::Scalars::single(r[k]));
-            rec.keep(res);
+        let lines = rec.options.series.clone();
+        for line in lines.iter() {
+            if let Some(v) = r.get(&line.column) {
+                let res = stream.log(line.path.as_str(), &rerun::Scalars::single(v));
+                rec.keep(res);
+            }
         }
         rec.stats.samples += 1;
         rec.stats.series_seconds += t0.elapsed().as_secs_f64();
@@ -205,32 +193,4 @@ pub fn record_rrd(
         rec.stats.frames += 1;
     }
     rec.stats.log_seconds += t0.elapsed().as_secs_f64();
-}
-
-/// CPU time (user + system, s) of this process's Rerun SDK threads, from
-/// `/proc/self/task/*/{comm,stat}` (names truncated to 15 bytes by the kernel).
-fn background_cpu_seconds() -> f64 {
-    #[cfg(target_os = "linux")]
-    {
-        const NAMES: [&str; 3] = ["RecordingStream", "ChunkBatcher::c", "file_writer"];
-        // SAFETY: sysconf has no preconditions.
-        let ticks = unsafe { libc::sysconf(libc::_SC_CLK_TCK) }.max(1) as f64;
-        let Ok(tasks) = std::fs::read_dir("/proc/self/task") else { return 0.0 };
-        let mut total = 0.0;
-        for t in tasks.flatten() {
-            let comm = std::fs::read_to_string(t.path().join("comm")).unwrap_or_default();
-            if !NAMES.iter().any(|n| comm.trim_end().starts_with(n)) {
-                continue;
-            }
-            let stat = std::fs::read_to_string(t.path().join("stat")).unwrap_or_default();
-            // Fields after the parenthesised name: state is field 3, utime 14, stime 15.
-            let rest = stat.rsplit_once(')').map_or("", |r| r.1);
-            let f: Vec<&str> = rest.split_whitespace().collect();
-            let num = |k: usize| f.get(k).and_then(|x| x.parse::<f64>().ok()).unwrap_or(0.0);
-            total += (num(11) + num(12)) / ticks;
-        }
-        total
-    }
-    #[cfg(not(target_os = "linux"))]
-    0.0
 }

@@ -9,11 +9,11 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use super::compress::{CompressError, CompressParams, Compressed, compress};
-use super::loose::{LooseError, LooseParams, LooseSample, loose_sample};
-use super::packing_file::{GrainRecord, Packing};
-use super::preparation::Preparation;
-use super::tessellation::Domain;
+use super::run::{CompressError, CompressParams, Compressed, compress};
+use crate::sample::loose::{LooseError, LooseParams, LooseSample, loose_sample};
+use crate::sample::packing_file::{GrainRecord, Packing};
+use crate::sample::preparation::Preparation;
+use crate::sample::tessellation::Domain;
 use crate::measure::{ContactStress, Coordination, contact_stress, coordination};
 use crate::prelude::*;
 
@@ -72,7 +72,7 @@ pub fn generate(lp: &LooseParams, cp: &CompressParams) -> Result<Generated, Gene
     let t = stress.total();
     let prep = Preparation {
         orientation: lp.orientation.name().into(),
-        aspect: if lp.orientation == super::Orientation::Iso { 1.0 } else { lp.aspect },
+        aspect: if lp.orientation == crate::sample::Orientation::Iso { 1.0 } else { lp.aspect },
         spread: loose.spread,
         pressure: cp.pressure,
         compression_friction: 0.0,

@@ -1,7 +1,7 @@
 //! Isotropic compression of a loose sample by four rigid walls to a target pressure.
 //!
 //! Step 4 of the pipeline in [`super`]: the grains of a [`LooseSample`] go into a box of
-//! four walls ([`super::wall_box`]) a gap of [`WALL_GAP`] · d outside their bounding box;
+//! four walls ([`crate::experiment::WallBox`], damped as in [`super::damping`]) a gap of [`WALL_GAP`] · d outside their bounding box;
 //! every wall is pushed inwards by `p L` (`p` the target pressure, N/m; `L` the current
 //! length of its side) with interparticle friction **μ = 0** (paper); walls and grains share
 //! the material. When the stop criterion holds, friction is set back to the experiment's μ
@@ -11,7 +11,7 @@
 //! * Contact law and material: the paper's (k_n = 1.6e8 N/m, ν_n = 4000 s⁻¹,
 //!   k_t/k_n = ν_t/ν_n = 1/3, μ = 0.5 for the experiment), density 2500 kg/m².
 //! * Target pressure `p` = 1.6e5 N/m: `p/k_n = 1e-3` (model.md).
-//! * Wall speed `v_w` = 0.5 m/s ([`super::wall_box`]): the terminal speed of a wall that
+//! * Wall speed `v_w` = 0.5 m/s ([`super::damping`]): the terminal speed of a wall that
 //!   touches nothing. `v_w / √(k_n/ρ) = 2e-3`, so an impact at `v_w` deforms a contact by
 //!   about `v_w √(m/k_n) ≈ 2e-3 d`, comparable to the final static overlap `p d / k_n`.
 //! * Wall mass `M = m_grains / √N` (about one row of grains along a side), each wall.
@@ -26,11 +26,11 @@
 //!     network from wall to wall; the approach damping alone cannot hold a wall at half
 //!     the pressure): the background damping stays (it damps the slow deviatoric
 //!     wall–packing mode), **affine damping** at 1e5 s⁻¹ is added
-//!     ([`super::wall_box::affine_damping`]: the grains' velocity relative to the
+//!     ([`super::damping::affine_damping`]: the grains' velocity relative to the
 //!     homogeneous deformation of the box is damped, so the remaining compaction is not
 //!     dragged; `ν/ω ≈ 0.25` with `ω = √(k_n/m)` of the mean grain, contacts stay
 //!     underdamped), and the walls switch to volumetric damping (no deviatoric stress
-//!     from the servo; [`super::wall_box::WallDamping`]).
+//!     from the servo; [`super::damping::WallDamping`]).
 //!
 //!   Why so strong: with μ = 0 the area law is **not conservative** for sliding along a
 //!   face contact whose ends lie on different grains (the point of application moves with
@@ -71,11 +71,13 @@
 
 use glam::DVec2;
 
-use super::compress_params::check;
-pub use super::compress_params::{CompressError, CompressParams, StopCriterion};
-use super::loose::LooseSample;
-use super::wall_box::{AffineDamping, BoxState, BoxWalls, WALL_NAMES, WallDamping, box_state, spawn_box_walls};
+use super::damping::{AffineDamping, CompressionServo, WallDamping, affine_damping, box_servo_speeds};
+use super::params::check;
+pub use super::params::{CompressError, CompressParams, StopCriterion};
+use crate::experiment::wall_box::{BoxState, BoxWalls, Drive, WALL_NAMES, WallBox};
+use crate::experiment::{Advance, Ending, Stage};
 use crate::prelude::*;
+use crate::sample::LooseSample;
 
 /// Gap between the loose grains' bounding box and the walls' inner faces, in d.
 pub const WALL_GAP: f64 = 0.1;
@@ -144,7 +146,17 @@ pub fn compression_simulation(sample: &LooseSample, p: &CompressParams) -> Resul
     let mass = p.wall_mass.unwrap_or(p.material.density * sample.solid_area / (n as f64).sqrt());
     let gap = DVec2::splat(WALL_GAP * d);
     let t = p.wall_thickness * d;
-    spawn_box_walls(&mut b, lo - gap, hi + gap, t, mass, 0, n as u32, p.pressure, p.wall_speed);
+    WallBox::around(lo - gap, hi + gap)
+        .thickness(t)
+        .mass(mass)
+        .first_id(n as u32)
+        .sides(Drive::Stress { sigma: p.pressure, relax_speed: p.wall_speed })
+        .ends(Drive::Stress { sigma: p.pressure, relax_speed: p.wall_speed })
+        .spawn(&mut b);
+    b.world.insert_resource(CompressionServo { wall_speed: p.wall_speed, damping: WallDamping::PerWall });
+    b.world.init_resource::<AffineDamping>();
+    b.add_systems(box_servo_speeds.before(crate::systems::walls::stress_servo).in_set(ForceSystems::Post));
+    b.add_systems(affine_damping.in_set(ForceSystems::Body).after(crate::systems::forces::body::body_forces));
     b.build().map_err(CompressError::Build)
 }
 
@@ -161,36 +173,51 @@ pub fn compress(sample: &LooseSample, p: &CompressParams) -> Result<Compressed, 
     let n = sample.cells.len();
     let d = sample.mean_diameter;
     let ke_unit = n as f64 * p.pressure * d * d;
+    let walls = *sim.world.resource::<BoxWalls>();
     let mut passed = 0;
     let mut pressure_held = 0u32;
     let mut relaxed_from = None;
     let mut settling_from = None;
-    let mut last_report = start;
-    loop {
-        sim.run(s.check_every);
-        let step = sim.clock().step;
-        let diag = sim.diagnostics();
-        if diag.failed() {
-            return Err(CompressError::Failure {
-                step: diag.first_failure_step.unwrap_or(step),
-                what: format!(
-                    "{} contained contacts, {} non-finite grains",
-                    diag.contained_contacts, diag.non_finite_grains
-                ),
-            });
-        }
-        let state = box_state(&sim.world).expect("compression simulation has box walls");
+    // The criterion is looked at after every whole chunk of `check_every` steps, up to the
+    // first multiple of it at or beyond `max_steps`.
+    let budget = s.max_steps.div_ceil(s.check_every) * s.check_every;
+    let mut stage = Stage::new("compress").check_every(s.check_every).max_steps(budget).progress(p.progress, n);
+    let (state, kinetic) = loop {
+        let step = match stage.advance(&mut sim) {
+            Advance::Check(step) => step,
+            Advance::Ended(end) => {
+                let state = walls.state(&sim.world);
+                let kinetic = sim.kinetic_energy() / ke_unit;
+                return Err(match end.ending {
+                    Ending::Interrupted(signal) => CompressError::Interrupted { steps: end.steps, signal },
+                    _ => CompressError::NotConverged {
+                        steps: end.steps,
+                        relative_pressures: state.pressures.map(|q| q / p.pressure),
+                        kinetic,
+                    },
+                });
+            }
+        };
+        let state = walls.state(&sim.world);
         let kinetic = sim.kinetic_energy() / ke_unit;
+        if let Some(end) = stage.checked(&mut sim, &status(&state, p.pressure, kinetic)) {
+            let diag = sim.diagnostics();
+            let what = match end.ending {
+                Ending::Failed(_) => {
+                    format!("{} contained contacts, {} non-finite grains", diag.contained_contacts, diag.non_finite_grains)
+                }
+                other => format!("{other:?}"),
+            };
+            return Err(CompressError::Failure { step: diag.first_failure_step.unwrap_or(step), what });
+        }
         if settling_from.is_none() && state.pressures.iter().all(|q| *q >= p.settle_fraction * p.pressure) {
             settling_from = Some(step);
             sim.world.insert_resource(AffineDamping(p.settle_damping));
-            sim.world.resource_mut::<BoxWalls>().damping = WallDamping::Volumetric;
-            if p.progress {
-                eprintln!(
-                    "compress: step {step}: jammed (every wall at >= {} p); settling with affine damping {} s^-1",
-                    p.settle_fraction, p.settle_damping
-                );
-            }
+            sim.world.resource_mut::<CompressionServo>().damping = WallDamping::Volumetric;
+            note(p.progress, &format!(
+                "compress: step {step}: jammed (every wall at >= {} p); settling with affine damping {} s^-1",
+                p.settle_fraction, p.settle_damping
+            ));
         }
         let pressure_ok = settling_from.is_some() && state.worst_relative_error(p.pressure) <= s.pressure_tolerance;
         let ok = pressure_ok && kinetic <= s.kinetic_tolerance;
@@ -198,44 +225,44 @@ pub fn compress(sample: &LooseSample, p: &CompressParams) -> Result<Compressed, 
         pressure_held = if pressure_ok && !ok { pressure_held + 1 } else { 0 };
         if relaxed_from.is_none() && s.relax_after > 0 && pressure_held >= s.relax_after {
             relaxed_from = Some(step);
-            let mut materials = sim.world.resource_mut::<Materials>();
-            materials.0.iter_mut().for_each(|m| m.friction = p.material.friction);
-            if p.progress {
-                eprintln!(
-                    "compress: step {step}: pressures within {} of p for {} checks, E_kin/(N p d²) {kinetic:.2e}; \
-                     relaxing with friction μ = {}",
-                    s.pressure_tolerance, s.relax_after, p.material.friction
-                );
-            }
-        }
-        if p.progress && (last_report.elapsed().as_secs_f64() >= 10.0 || passed == s.consecutive) {
-            last_report = std::time::Instant::now();
-            report(&mut sim, &state, p.pressure, kinetic, start.elapsed().as_secs_f64());
+            set_friction(&mut sim, p.material.friction);
+            note(p.progress, &format!(
+                "compress: step {step}: pressures within {} of p for {} checks, E_kin/(N p d²) {kinetic:.2e}; \
+                 relaxing with friction μ = {}",
+                s.pressure_tolerance, s.relax_after, p.material.friction
+            ));
         }
         if passed >= s.consecutive {
-            let mut materials = sim.world.resource_mut::<Materials>();
-            materials.0.iter_mut().for_each(|m| m.friction = p.material.friction);
-            let elastic = elastic_energy(&mut sim, p.material.normal_stiffness) / ke_unit;
-            return Ok(Compressed {
-                relaxed_from,
-                elastic,
-                sim,
-                state,
-                steps: step,
-                settling_from: settling_from.unwrap_or(step),
-                kinetic,
-                wall_time: start.elapsed().as_secs_f64(),
-                initial_angles: sample.angles.clone(),
-                grains: n,
-            });
+            stage.reached();
+            break (state, kinetic);
         }
-        if step >= s.max_steps {
-            return Err(CompressError::NotConverged {
-                steps: step,
-                relative_pressures: state.pressures.map(|q| q / p.pressure),
-                kinetic,
-            });
-        }
+    };
+    let steps = stage.steps();
+    set_friction(&mut sim, p.material.friction);
+    let elastic = elastic_energy(&mut sim, p.material.normal_stiffness) / ke_unit;
+    note(p.progress, &format!("compress: converged after {steps} steps: {}", status(&state, p.pressure, kinetic)));
+    Ok(Compressed {
+        relaxed_from,
+        elastic,
+        sim,
+        state,
+        steps,
+        settling_from: settling_from.unwrap_or(steps),
+        kinetic,
+        wall_time: start.elapsed().as_secs_f64(),
+        initial_angles: sample.angles.clone(),
+        grains: n,
+    })
+}
+
+fn set_friction(sim: &mut Simulation, mu: f64) {
+    sim.world.resource_mut::<Materials>().0.iter_mut().for_each(|m| m.friction = mu);
+}
+
+/// A line on stderr when the progress report is on (it ends any progress bar's line).
+fn note(progress: bool, line: &str) {
+    if progress {
+        eprintln!("{line}");
     }
 }
 
@@ -246,21 +273,16 @@ pub fn elastic_energy(sim: &mut Simulation, normal_stiffness: f64) -> f64 {
     q.iter(&sim.world).map(|g| 0.5 * normal_stiffness * g.depth * g.depth).sum()
 }
 
-fn report(sim: &mut Simulation, st: &BoxState, p: f64, kinetic: f64, secs: f64) {
-    let c = sim.clock();
-    let contacts = sim.contact_count();
+/// The status of a check: wall pressures over the target, kinetic energy, box size.
+fn status(st: &BoxState, p: f64, kinetic: f64) -> String {
     let rel: Vec<String> = (0..4).map(|k| format!("{} {:.4}", WALL_NAMES[k], st.pressures[k] / p)).collect();
-    eprintln!(
-        "compress: step {} (t = {:.3} ms, {:.0} s): P/p {}; E_kin/(N p d²) {:.2e}; box {:.3} × {:.3} mm; {} contacts",
-        c.step,
-        c.time * 1e3,
-        secs,
+    format!(
+        "P/p {}; E_kin/(N p d²) {:.2e}; box {:.3} × {:.3} mm",
         rel.join(", "),
         kinetic,
         st.width * 1e3,
-        st.height * 1e3,
-        contacts
-    );
+        st.height * 1e3
+    )
 }
 
 impl Compressed {

@@ -1,10 +1,10 @@
-//! Parameters, stop criterion and errors of the compression ([`super::compress`]); the
+//! Parameters, stop criterion and errors of the compression ([`super::run::compress`]); the
 //! defaults and the reasons for them are documented there.
 
 use crate::prelude::*;
 use crate::simulation::BuildError;
 
-/// When the compression is done (see [`super::compress`]).
+/// When the compression is done (see [`super::run::compress`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StopCriterion {
     /// Largest allowed `|P_wall/p − 1|` for every wall (dimensionless). Default 0.01.
@@ -89,13 +89,16 @@ impl Default for CompressParams {
 }
 
 /// Why a compression failed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CompressError {
     /// A parameter out of range: its name and the reason.
+    #[error("bad compression parameter: {0}")]
     Parameter(String),
     /// The simulation could not be built.
+    #[error("{0}")]
     Build(BuildError),
     /// A time-step failure (grain inside another, or non-finite state) at this step.
+    #[error("time-step failure at step {step}: {what}")]
     Failure {
         /// Step of the first failure.
         step: u64,
@@ -103,6 +106,11 @@ pub enum CompressError {
         what: String,
     },
     /// The stop criterion was not met within `max_steps`.
+    #[error(
+        "compression did not converge in {steps} steps (max_steps): wall pressure / target = {:.4} {:.4} {:.4} {:.4} \
+         (left right bottom top), kinetic energy per grain / (p d²) = {kinetic:.3e}",
+        relative_pressures[0], relative_pressures[1], relative_pressures[2], relative_pressures[3]
+    )]
     NotConverged {
         /// Steps run.
         steps: u64,
@@ -111,25 +119,15 @@ pub enum CompressError {
         /// Last kinetic energy per grain over `p d²`.
         kinetic: f64,
     },
+    /// A stop was requested (a signal) after this many steps; nothing was written.
+    #[error("compression stopped by {} after {steps} steps; nothing was written", crate::signals::name(*signal))]
+    Interrupted {
+        /// Steps run.
+        steps: u64,
+        /// The signal.
+        signal: i32,
+    },
 }
-
-impl std::fmt::Display for CompressError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Parameter(s) => write!(f, "bad compression parameter: {s}"),
-            Self::Build(e) => write!(f, "{e}"),
-            Self::Failure { step, what } => write!(f, "time-step failure at step {step}: {what}"),
-            Self::NotConverged { steps, relative_pressures: r, kinetic } => write!(
-                f,
-                "compression did not converge in {steps} steps (max_steps): wall pressure / target = \
-                 {:.4} {:.4} {:.4} {:.4} (left right bottom top), kinetic energy per grain / (p d²) = {kinetic:.3e}",
-                r[0], r[1], r[2], r[3]
-            ),
-        }
-    }
-}
-
-impl std::error::Error for CompressError {}
 
 pub(crate) fn check(name: &str, v: f64, ok: bool, range: &str) -> Result<(), CompressError> {
     if v.is_finite() && ok { Ok(()) } else { Err(CompressError::Parameter(format!("{name} = {v} must be {range}"))) }

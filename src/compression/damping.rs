@@ -1,0 +1,138 @@
+//! The compression's wall servo and damping: four walls of a [`WallBox`](crate::experiment::WallBox),
+//! each a stress servo ([`StressServo`]) at the target pressure, with the inward speed of
+//! the servo's damping term chosen box-wide, and the affine damping of the grains.
+//!
+//! **Load.** The generic servo ([`crate::systems::walls::stress_servo`]) sets each wall's
+//! applied force, along its inward normal, to
+//!
+//! ```text
+//! F_k = p · L_k · (1 − u / v_w)
+//! ```
+//!
+//! with `p` the target pressure (N/m), `L_k` the current length of the side the wall
+//! pushes (the distance between the inner faces of the two walls across it, m), `v_w` the
+//! wall speed (m/s) and `u` an inward speed (m/s) chosen by [`WallDamping`] and written into
+//! each servo's `reference_speed` by [`box_servo_speeds`]:
+//!
+//! * [`WallDamping::PerWall`]: `u = u_k · v_w / v_k`, `u_k` the wall's own inward
+//!   velocity and `v_k = v_w · E_k / max(W, H)` with `E_k` the box extent the wall closes
+//!   (the width for the side walls, the height for the ends). A wall that touches nothing
+//!   approaches at the terminal speed `v_k ≤ v_w`, which caps its impact on the loose
+//!   grains; both pairs close at the same strain rate, so a homogeneous loose sample is
+//!   reached by all four walls at once (with equal speeds the ends of a 50 × 30 box jam
+//!   first and the side walls then drive a long pure-shear flow). A wall at rest feels
+//!   exactly `p L_k`. Used while the walls approach.
+//! * [`WallDamping::Volumetric`]: `u = ū ± t`, with `ū = Σ u_k L_k / Σ L_k`
+//!   `= −(dV/dt) / Σ L_k` the mean inward speed of the box's area change, and `t = (u_left − u_right)/2`
+//!   (`(u_bottom − u_top)/2` for the ends), + for left/bottom and − for right/top, the
+//!   box's translation. It damps compaction and translation but not the pure-shear mode
+//!   (side walls in, ends out): under `PerWall` that mode has
+//!   `P_sides = p (1 − u/v_w)` and `P_ends = p (1 + u/v_w)`, a deviator that kept a
+//!   frictionless packing of 1500 grains, whose yield deviator is small, flowing for good
+//!   (1e5 steps at `P_sides ≈ 0.8 p`). Without translation damping the whole box drifted
+//!   at 0.1–0.2 m/s. Used while the jammed packing settles.
+//!
+//! Either way the damping term is a viscous wall damping (coefficient `p L_k / v_w`,
+//! N·s/m) that makes the wall a pressure servo (overdamped wall–packing mode) instead of
+//! a mass on a spring ringing against the packing; it vanishes at rest.
+//!
+//! **Affine damping.** [`affine_damping`] (in `ForceSystems::Body`, after the core's
+//! body forces) adds `−m ν (v − v_aff(x))` and `−I ν ω` to every free grain, with
+//! `v_aff` the homogeneous deformation of the box implied by the walls' velocities
+//! (`v_aff,x = ū_x + ε̇_x (x − x̄)`, `ε̇_x = (u_right − u_left)/width`, same in y). It
+//! damps the grains' motion relative to the box's deformation without dragging the
+//! homogeneous compaction itself, and vanishes when the grains and the walls are at rest.
+//! Its rate lives in [`AffineDamping`] (0 = off).
+//!
+//! **Pressure readout.** [`BoxWalls::state`] gives the inner faces and each wall's pressure
+//! `P = −F_contacts · n_in / L` from [`Wall::force`] (the contact forces only: the applied
+//! force and the damping are not in it).
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+
+use crate::experiment::wall_box::{BoxWalls, INWARD, side_lengths};
+use crate::prelude::*;
+
+/// The speed in the wall damping term (see the module documentation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum WallDamping {
+    /// Each wall's own inward velocity.
+    #[default]
+    PerWall,
+    /// The mean inward speed of the box's area change, common to all walls.
+    Volumetric,
+}
+
+/// The compression's damping of its wall servos (a resource).
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct CompressionServo {
+    /// Terminal wall speed `v_w`, m/s.
+    pub wall_speed: f64,
+    /// Which inward speed the wall damping uses.
+    pub damping: WallDamping,
+}
+
+/// Rate `ν` of [`affine_damping`], s⁻¹ (0 = off).
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct AffineDamping(pub f64);
+
+/// Damp every free grain's velocity relative to the box's homogeneous deformation (see
+/// the module documentation).
+#[allow(clippy::type_complexity)]
+pub fn affine_damping(
+    rate: Res<AffineDamping>,
+    walls: Res<BoxWalls>,
+    w: Query<&Wall>,
+    members: Query<&Position, With<WallMember>>,
+    mut grains: Query<
+        (&mut Force, &mut Torque, &Position, &Velocity, &AngularVelocity, &Mass, &MomentOfInertia),
+        Without<WallMember>,
+    >,
+) {
+    let nu = rate.0;
+    if nu == 0.0 {
+        return;
+    }
+    let f = walls.faces_with(|e| members.get(e).map_or(DVec2::ZERO, |p| p.0));
+    let ids = walls.walls();
+    let u = |k: usize| w.get(ids[k]).map_or(DVec2::ZERO, |w| w.velocity);
+    let centre = DVec2::new(0.5 * (f[0] + f[1]), 0.5 * (f[2] + f[3]));
+    let mean = DVec2::new(0.5 * (u(0).x + u(1).x), 0.5 * (u(2).y + u(3).y));
+    let rate_xy = DVec2::new((u(1).x - u(0).x) / (f[1] - f[0]), (u(3).y - u(2).y) / (f[3] - f[2]));
+    for (mut force, mut torque, x, v, om, m, i) in &mut grains {
+        let v_aff = mean + rate_xy * (x.0 - centre);
+        force.0 -= m.0 * nu * (v.0 - v_aff);
+        torque.0 -= i.0 * nu * om.0;
+    }
+}
+
+/// Write each box wall's damping speed `u` ([`WallDamping`]) into its servo's
+/// `reference_speed`; runs before the servo.
+pub fn box_servo_speeds(
+    walls: Res<BoxWalls>,
+    servo: Res<CompressionServo>,
+    members: Query<&Position, With<WallMember>>,
+    mut w: Query<(&Wall, &mut StressServo)>,
+) {
+    let faces = walls.faces_with(|e| members.get(e).map_or(DVec2::ZERO, |p| p.0));
+    let len = side_lengths(&faces);
+    let ids = walls.walls();
+    let inward = |k: usize| w.get(ids[k]).map_or(0.0, |(w, _)| w.velocity.dot(INWARD[k]));
+    let speeds = [inward(0), inward(1), inward(2), inward(3)];
+    let mean = (0..4).map(|k| speeds[k] * len[k]).sum::<f64>() / len.iter().sum::<f64>();
+    // Extent each wall closes, and the largest (PerWall: v_k = v_w E_k / max E).
+    let extent_k = [len[2], len[2], len[0], len[0]];
+    let extent = len[0].max(len[2]);
+    // Half the difference of a pair's inward speeds: the box's translation (x, then y).
+    let shift = [0.5 * (speeds[0] - speeds[1]), 0.5 * (speeds[2] - speeds[3])];
+    for k in 0..4 {
+        let u = match servo.damping {
+            WallDamping::PerWall => speeds[k] * extent.max(f64::MIN_POSITIVE) / extent_k[k],
+            WallDamping::Volumetric => mean + if k % 2 == 0 { shift[k / 2] } else { -shift[k / 2] },
+        };
+        if let Ok((_, mut s)) = w.get_mut(ids[k]) {
+            s.reference_speed = Some(u);
+        }
+    }
+}
