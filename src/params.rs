@@ -39,7 +39,9 @@ impl Default for Material {
 
 impl Material {
     /// The material a contact between `a` and `b` uses: each parameter the arithmetic mean
-    /// of the two (identical materials give that material exactly).
+    /// of the two, except friction, the geometric mean `sqrt(μ_a μ_b)`, so that a frictionless
+    /// material (a smooth wall) makes its contacts frictionless (identical materials give that
+    /// material exactly).
     pub fn combine(a: &Material, b: &Material) -> Material {
         if a == b {
             return *a;
@@ -50,7 +52,7 @@ impl Material {
             tangential_stiffness: m(a.tangential_stiffness, b.tangential_stiffness),
             normal_damping: m(a.normal_damping, b.normal_damping),
             tangential_damping: m(a.tangential_damping, b.tangential_damping),
-            friction: m(a.friction, b.friction),
+            friction: (a.friction * b.friction).sqrt(),
             density: m(a.density, b.density),
         }
     }

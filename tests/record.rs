@@ -5,7 +5,8 @@
 
 use polydem::measure::MeasureEvery;
 use polydem::prelude::*;
-use polydem::record::rrd::{RrdOptions, RrdRecorder, SERIES};
+use polydem::record::rrd::{RrdOptions, RrdRecorder};
+use polydem::shear::recording::series_lines;
 use polydem::record::vtk::COLLECTION;
 use polydem::record::{ForceFilter, RecordPlugin};
 use polydem::sample::*;
@@ -131,7 +132,7 @@ fn recording_has_the_documented_entity_paths_timelines_blueprint_and_footer() {
         ["cell/grains", "cell/walls", "cell/forces", "cell/fabric", "rose/branch", "rose/isotropic"]
             .map(String::from)
             .into();
-    want.extend(SERIES.iter().map(|s| s.1.to_string()));
+    want.extend(series_lines().iter().map(|s| s.path.clone()));
     for p in &want {
         assert!(paths.contains(&format!("/{p}")), "{p} missing; paths: {paths:?}");
     }
@@ -173,7 +174,8 @@ fn recorded_scalars_equal_the_series_csv_values_at_the_same_steps() {
     let d = decode(&dir.join("run.rrd"));
     let (header, rows) = series_csv(dir);
     assert_eq!(rows.len(), o.samples.len());
-    for (column, path, _) in SERIES {
+    for line in series_lines() {
+        let (column, path) = (line.column.as_str(), line.path.as_str());
         let k = header.iter().position(|h| h == column).unwrap();
         let got = d.scalars(path);
         let csv: BTreeMap<i64, f64> = rows.iter().map(|r| (r[0] as i64, r[k])).collect();

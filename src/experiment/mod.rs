@@ -11,13 +11,15 @@
 //! * [`wall_box`]: four named walls with a drive per pair (velocity, force, stress servo);
 //!   [`box_stress`]: the box's faces, wall pressures, contact stress and strains as a
 //!   measurement with its own cadence.
-//! * [`cadence`]: `every(n)` run conditions, one per plugin.
+//! * [`cadence`]: `every(n)` run conditions, one per plugin; [`packing`]: grains from a
+//!   packing file.
 //!
 //! Its users: the shear run ([`crate::shear`]), the isotropic compression
 //! ([`crate::compression`]) and `examples/biaxial.rs`.
 
 pub mod box_stress;
 pub mod cadence;
+pub mod packing;
 pub mod progress;
 pub mod series;
 pub mod stage;
@@ -26,6 +28,7 @@ pub mod wall_box;
 
 pub use box_stress::{BoxMeasure, BoxStressPlugin};
 pub use cadence::every;
+pub use packing::spawn_packing;
 pub use progress::Progress;
 pub use series::{Column, ColumnKind, CsvWriter, LatestRow, Series, SeriesCadence, SeriesPlugin};
 pub use stage::{Advance, Ending, Stage, StageEnd};

@@ -3,9 +3,11 @@
 //!
 //! Each wall is one long rectangle grain (thickness `t`, m), the only member of its
 //! [`Wall`]. The side walls (left, right) move in x and are held in y, the ends (bottom,
-//! top) move in y and are held in x. Each wall spans its side plus `t` beyond both corners,
-//! so the walls overlap at the corners while they move inwards and no grain escapes; walls
-//! never interact with each other (the broad phase skips wall–wall pairs).
+//! top) move in y and are held in x. Each wall spans its side plus an overhang beyond both
+//! corners (default `t`), so the walls overlap at the corners as long as no wall moves
+//! outwards by more than the overhang, and no grain escapes; a box whose sides move out
+//! (a dilating biaxial test) needs a longer overhang ([`WallBox::overhang`]). Walls never
+//! interact with each other (the broad phase skips wall–wall pairs).
 //!
 //! ```no_run
 //! use polydem::prelude::*;
@@ -182,8 +184,10 @@ pub struct WallBox {
     lo: DVec2,
     hi: DVec2,
     thickness: f64,
+    overhang: Option<f64>,
     mass: f64,
     material: u16,
+    smooth: bool,
     first_id: Option<u32>,
     sides: Drive,
     ends: Drive,
@@ -198,8 +202,10 @@ impl WallBox {
             lo,
             hi,
             thickness: t,
+            overhang: None,
             mass: 0.0,
             material: 0,
+            smooth: false,
             first_id: None,
             sides: Drive::Velocity(0.0),
             ends: Drive::Velocity(0.0),
@@ -212,6 +218,12 @@ impl WallBox {
         self
     }
 
+    /// How far each wall reaches beyond the corners of the box, m (default: the thickness).
+    pub fn overhang(mut self, o: f64) -> Self {
+        self.overhang = Some(o);
+        self
+    }
+
     /// Mass of each wall, kg (0: its member's).
     pub fn mass(mut self, m: f64) -> Self {
         self.mass = m;
@@ -221,6 +233,14 @@ impl WallBox {
     /// Material index of the walls.
     pub fn material(mut self, m: u16) -> Self {
         self.material = m;
+        self
+    }
+
+    /// Walls without friction: their material is the wall material's with μ = 0, appended to
+    /// the builder's materials (contacts mix friction geometrically, [`Material::combine`], so
+    /// every grain–wall contact is frictionless: smooth platens).
+    pub fn smooth(mut self) -> Self {
+        self.smooth = true;
         self
     }
 
@@ -246,19 +266,27 @@ impl WallBox {
     /// servo system ([`WallServoPlugin`]).
     pub fn spawn(self, b: &mut SimulationBuilder) -> BoxWalls {
         let (lo, hi, t) = (self.lo, self.hi, self.thickness);
+        let o = self.overhang.unwrap_or(t);
         let size = hi - lo;
         let mid = 0.5 * (lo + hi);
         // (centre, width, height, moves in x?)
         let specs = [
-            (DVec2::new(lo.x - 0.5 * t, mid.y), t, size.y + 2.0 * t, true),
-            (DVec2::new(hi.x + 0.5 * t, mid.y), t, size.y + 2.0 * t, true),
-            (DVec2::new(mid.x, lo.y - 0.5 * t), size.x + 2.0 * t, t, false),
-            (DVec2::new(mid.x, hi.y + 0.5 * t), size.x + 2.0 * t, t, false),
+            (DVec2::new(lo.x - 0.5 * t, mid.y), t, size.y + 2.0 * o, true),
+            (DVec2::new(hi.x + 0.5 * t, mid.y), t, size.y + 2.0 * o, true),
+            (DVec2::new(mid.x, lo.y - 0.5 * t), size.x + 2.0 * o, t, false),
+            (DVec2::new(mid.x, hi.y + 0.5 * t), size.x + 2.0 * o, t, false),
         ];
+        let mut material = self.material;
+        if self.smooth {
+            let mut all = b.world.resource::<Materials>().0.clone();
+            all.push(Material { friction: 0.0, ..all.get(material as usize).copied().unwrap_or_default() });
+            material = (all.len() - 1) as u16;
+            b.materials(all);
+        }
         let mut walls = [Entity::PLACEHOLDER; 4];
         let mut members = [Entity::PLACEHOLDER; 4];
         for (k, (c, w, h, moves_x)) in specs.into_iter().enumerate() {
-            let mut spec = GrainSpec::new(rectangle(w, h).vertices).translated(c).with_material(self.material);
+            let mut spec = GrainSpec::new(rectangle(w, h).vertices).translated(c).with_material(material);
             spec.id = self.first_id.map(|f| f + k as u32);
             members[k] = b.spawn_grain(spec);
             let (x, y) = if moves_x {
