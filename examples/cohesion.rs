@@ -25,7 +25,6 @@ fn cohesion(c: Res<Cohesion>, mut contacts: Query<(&ContactGeometry, &mut Contac
     for (g, mut f) in &mut contacts {
         let pull = c.0 * g.chord_length;
         f.normal -= pull;
-        f.vector -= pull * g.normal;
     }
 }
 

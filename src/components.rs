@@ -252,7 +252,9 @@ pub struct ContactForce {
     pub normal: f64,
     /// Tangential component along `t̂`, N.
     pub tangential: f64,
-    /// Total force vector on `j`, N.
+    /// Total force vector on `j`, N: `normal n̂ + tangential t̂` (`t̂ = (n_y, −n_x)`), derived
+    /// from the two components when the forces are summed (`ForceSystems::Accumulate`), so a
+    /// system that adjusts a contact force changes `normal` and `tangential` only.
     pub vector: DVec2,
     /// Whether the tangential force is at the Coulomb limit (sliding).
     pub sliding: bool,

@@ -61,8 +61,12 @@ fn contact_forces_sum_to_zero_force_and_torque_at_every_step() {
 fn verlet_conserves_linear_and_angular_momentum_to_round_off() {
     let mut sim = cloud(IntegratorKind::Verlet, 11);
     let (p0, l0, s0) = totals(&mut sim);
-    sim.run(5000);
-    assert!(sim.contact_count() > 0 || sim.diagnostics().contained_contacts == 0);
+    let mut steps_with_contacts = 0;
+    for _ in 0..5000 {
+        sim.step();
+        steps_with_contacts += usize::from(sim.contact_count() > 0);
+    }
+    assert!(steps_with_contacts > 500, "too few contact steps ({steps_with_contacts}) to test anything");
     let (p1, l1, _) = totals(&mut sim);
     let mut q = sim.world.query::<(&Position, &Mass)>();
     let r: f64 = q.iter(&sim.world).map(|(x, _)| x.0.length()).fold(0.0, f64::max);

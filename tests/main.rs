@@ -4,6 +4,7 @@
 mod common;
 
 mod bad_input;
+mod biaxial;
 mod checkpoint;
 mod cli;
 mod collisions;

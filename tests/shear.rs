@@ -15,10 +15,14 @@ fn small_packing(seed: u64) -> Packing {
 
 /// Steady shear of the small cell: v = 1.6 m/s (inertial number ≈ 0.03, still dense
 /// flow) to γ = 1.5, statistics from γ = 0.5. Shared by the tests below (run once).
+fn steady_config() -> ShearConfig {
+    ShearConfig { velocity: 1.6, strain: 1.5, steady_from: 0.5, every: 200, ..ShearConfig::default() }
+}
+
 fn steady_run() -> &'static (RunOutcome, std::path::PathBuf) {
     static RUN: OnceLock<(RunOutcome, std::path::PathBuf)> = OnceLock::new();
     RUN.get_or_init(|| {
-        let cfg = ShearConfig { velocity: 1.6, strain: 1.5, steady_from: 0.5, every: 200, ..ShearConfig::default() };
+        let cfg = steady_config();
         let dir = std::env::temp_dir().join(format!("polydem-shear-test-{}", std::process::id()));
         let o = run_shear(&cfg, &small_packing(3), &dir, false).expect("run");
         (o, dir)
@@ -41,7 +45,7 @@ fn shear_run_writes_its_files_and_completes() {
     assert_eq!(csv.lines().count(), o.samples.len() + 1);
     // The written configuration reads back to the same run.
     let cfg: ShearConfig = toml::from_str(&std::fs::read_to_string(dir.join("config.toml")).unwrap()).unwrap();
-    assert_eq!(cfg.strain, 1.5);
+    assert_eq!(cfg, steady_config().describing(&small_packing(3)));
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! Sum per-contact forces onto the grains: `+F` on `j`, `−F` on `i`, both applied at the
-//! overlap centroid, so linear and angular momentum are conserved to round-off. The sum
+//! overlap centroid, with `F = f_n n̂ + f_t t̂` made here from the contact's normal and
+//! tangential components (a system in `ForceSystems::Modify` changes those two only), so linear and angular momentum are conserved to round-off. The sum
 //! runs over contacts in query order on one thread: the result is the same at any
 //! thread count.
 
@@ -11,11 +12,13 @@ use crate::prelude::*;
 pub fn accumulate_contact_forces(
     table: Res<GrainTable>,
     mut acc: ResMut<ForceAccumulator>,
-    contacts: Query<(&ContactPair, &ContactGeometry, &ContactForce)>,
+    mut contacts: Query<(&ContactPair, &ContactGeometry, &mut ContactForce)>,
     mut grains: Query<(&mut Force, &mut Torque)>,
 ) {
     let t = &*table;
-    for (p, g, f) in &contacts {
+    for (p, g, mut f) in &mut contacts {
+        let n = g.normal;
+        f.vector = f.normal * n + f.tangential * DVec2::new(n.y, -n.x);
         let (i, j) = (p.slot_i as usize, p.slot_j as usize);
         acc.add(j, f.vector, g.point, t.position[j] + p.shift);
         acc.add(i, -f.vector, g.point, t.position[i]);
