@@ -17,29 +17,19 @@ use std::path::{Path, PathBuf};
 const MAGIC: &[u8; 8] = b"POLYDEM\0";
 
 /// Why a checkpoint could not be read or written.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
     /// The file could not be read or written.
+    #[error("{path}: {1}", path = .0.display())]
     Io(PathBuf, std::io::Error),
     /// Not a polydem checkpoint of this kind, or damaged.
+    #[error("{path}: not a valid checkpoint: {1}", path = .0.display())]
     Format(PathBuf, String),
     /// Written by another version of the format.
+    #[error("{path}: checkpoint format version {1}, this build reads version {2}", path = .0.display())]
     Version(PathBuf, u32, u32),
 }
 
-impl std::fmt::Display for CheckpointError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            CheckpointError::Io(p, e) => write!(f, "{}: {e}", p.display()),
-            CheckpointError::Format(p, s) => write!(f, "{}: not a valid checkpoint: {s}", p.display()),
-            CheckpointError::Version(p, found, expected) => {
-                write!(f, "{}: checkpoint format version {found}, this build reads version {expected}", p.display())
-            }
-        }
-    }
-}
-
-impl std::error::Error for CheckpointError {}
 
 fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;

@@ -70,7 +70,7 @@ impl Materials {
 }
 
 /// Which time integrator advances the grains.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum IntegratorKind {
     /// 5th-order Gear predictor–corrector (six values), as in the group's codes.
@@ -145,14 +145,15 @@ impl PeriodicX {
     }
 }
 
-/// The time step in force, s, and the step counter. Written once when the simulation is
-/// built; systems read it.
+/// The time step in force, s, and the step counter. Inserted when the simulation is built;
+/// advanced once per step at the end of `StepSet::Correct` (`CorrectSystems::Clock`), so the
+/// systems of `Measure` and `Output` read the steps completed including their own.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct Clock {
     /// Time step Δt, s.
     pub dt: f64,
     /// Steps completed.
     pub step: u64,
-    /// Simulated time, s.
+    /// Simulated time, s (`step` Δt when Δt never changed).
     pub time: f64,
 }

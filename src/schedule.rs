@@ -7,10 +7,15 @@
 //! | [`StepSet::Boundary`] | periodic wrapping of positions |
 //! | [`StepSet::Detection`] | [`DetectionSystems`]: prepare → broad → narrow → contacts |
 //! | [`StepSet::Forces`] | [`ForceSystems`]: reset → body → contact → modify → accumulate → wall → post |
-//! | [`StepSet::Correct`] | [`CorrectSystems`]: integrator corrector / second half-kick; wall equations of motion |
+//! | [`StepSet::Correct`] | [`CorrectSystems`]: integrator corrector / second half-kick; wall equations of motion; finite-state check and clock advance |
 //! | [`StepSet::Measure`] | [`MeasureSystems`]: prepare → compute → derive; measurements into resources (no I/O) |
 //! | [`StepSet::Output`] | [`OutputSystems`]: series → record; writers and recorders |
-//! | [`StepSet::Last`] | clock advance; nothing else (a stable hook) |
+//! | [`StepSet::Last`] | nothing (a stable hook for users) |
+//!
+//! The clock advances at the end of [`StepSet::Correct`] ([`CorrectSystems::Clock`]): a system
+//! before it sees [`Clock::step`](crate::params::Clock::step) = the steps completed before this
+//! one, a system in `Measure`, `Output` or `Last` sees the steps completed including this one
+//! (and `Clock::time` at the end of the step).
 
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::ScheduleLabel;
@@ -38,7 +43,7 @@ pub enum StepSet {
     Measure,
     /// Output.
     Output,
-    /// Empty bookend (the clock advances here).
+    /// Empty bookend.
     Last,
 }
 
@@ -58,6 +63,8 @@ pub enum CorrectSystems {
     Grains,
     /// Walls and their member grains.
     Walls,
+    /// The finite-state check, then the clock advance (`step += 1; time += Δt`).
+    Clock,
 }
 
 /// Stages of [`StepSet::Detection`].
@@ -118,7 +125,8 @@ pub fn configure_ladder(schedule: &mut Schedule) {
     use StepSet::*;
     schedule.configure_sets((First, Predict, Boundary, Detection, Forces, Correct, Measure, Output, Last).chain());
     schedule.configure_sets((PredictSystems::Grains, PredictSystems::Walls).chain().in_set(Predict));
-    schedule.configure_sets((CorrectSystems::Grains, CorrectSystems::Walls).chain().in_set(Correct));
+    use CorrectSystems as C;
+    schedule.configure_sets((C::Grains, C::Walls, C::Clock).chain().in_set(Correct));
     use DetectionSystems as D;
     schedule.configure_sets((D::Prepare, D::Broad, D::Narrow, D::Contacts).chain().in_set(Detection));
     use MeasureSystems as M;

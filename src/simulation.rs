@@ -39,27 +39,19 @@ pub trait Plugin: Any + Send + Sync {
 }
 
 /// Why a simulation could not be built.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BuildError {
     /// The schedule is inconsistent (a cycle, or an ambiguity when they are denied).
+    #[error("schedule error: {0}")]
     Schedule(String),
     /// No time step could be derived (no free grain with positive mass).
+    #[error("cannot derive a time step: no free grain with positive mass; give dt")]
     NoTimeStep,
     /// A parameter is out of range.
+    #[error("bad parameter: {0}")]
     Parameter(String),
 }
 
-impl std::fmt::Display for BuildError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            BuildError::Schedule(s) => write!(f, "schedule error: {s}"),
-            BuildError::NoTimeStep => write!(f, "cannot derive a time step: no free grain with positive mass; give dt"),
-            BuildError::Parameter(s) => write!(f, "bad parameter: {s}"),
-        }
-    }
-}
-
-impl std::error::Error for BuildError {}
 
 /// Builds a [`Simulation`]: grains, walls, plugins and extra systems.
 pub struct SimulationBuilder {

@@ -148,27 +148,19 @@ pub struct SimState {
 }
 
 /// Why a state cannot be used.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StateError {
     /// Another format version.
+    #[error("state format version {0}, this build reads {STATE_VERSION}")]
     Version(u32),
     /// A grain, wall or contact refers to something that is not there.
+    #[error("inconsistent state: {0}")]
     Reference(String),
     /// The simulation could not be built.
+    #[error("{0}")]
     Build(BuildError),
 }
 
-impl std::fmt::Display for StateError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            StateError::Version(v) => write!(f, "state format version {v}, this build reads {STATE_VERSION}"),
-            StateError::Reference(s) => write!(f, "inconsistent state: {s}"),
-            StateError::Build(e) => write!(f, "{e}"),
-        }
-    }
-}
-
-impl std::error::Error for StateError {}
 
 fn axis_state(a: AxisControl) -> AxisState {
     match a {

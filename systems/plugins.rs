@@ -100,7 +100,7 @@ pub struct ClockPlugin;
 
 impl Plugin for ClockPlugin {
     fn build(&self, b: &mut SimulationBuilder) {
-        b.schedule.add_systems((clock::check_finite, clock::advance_clock).chain().in_set(StepSet::Last));
+        b.schedule.add_systems((clock::check_finite, clock::advance_clock).chain().in_set(CorrectSystems::Clock));
     }
 }
 

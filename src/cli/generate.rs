@@ -38,7 +38,7 @@ pub struct GenerateArgs {
     pub aspect: f64,
     /// Orientation of the long axes: iso, H (along x), V (along y), HR / VR (H / V, then
     /// each grain rotated randomly).
-    #[arg(long, default_value = "iso", value_parser = parse_orientation)]
+    #[arg(long, value_enum, default_value_t = Orientation::Iso)]
     pub orientation: Orientation,
     /// Seed of the random lattice sites (and rotations).
     #[arg(long, default_value_t = 0)]
@@ -67,10 +67,6 @@ pub struct GenerateArgs {
     /// No progress lines on stderr.
     #[arg(long)]
     pub quiet: bool,
-}
-
-fn parse_orientation(s: &str) -> Result<Orientation, String> {
-    s.parse().map_err(|e: crate::sample::ParseOrientationError| e.to_string())
 }
 
 /// The lattice `(nx, ny)` for `args`, or the error text (too few grains, or N that does not

@@ -36,9 +36,9 @@ pub struct ShearArgs {
     /// Grain aspect ratio λ ≥ 1 [default 1.0].
     #[arg(long)]
     pub aspect: Option<f64>,
-    /// Initial orientation: iso, H, V, HR, VR [default iso].
-    #[arg(long)]
-    pub orientation: Option<String>,
+    /// Initial orientation [default iso].
+    #[arg(long, value_enum)]
+    pub orientation: Option<crate::sample::Orientation>,
     /// Seed of the sample [default 1].
     #[arg(long)]
     pub seed: Option<u64>,
@@ -60,9 +60,9 @@ pub struct ShearArgs {
     /// Time step, s [default: t_c/50 of the stiffest pair].
     #[arg(long)]
     pub dt: Option<f64>,
-    /// Integrator: gear or verlet [default gear].
-    #[arg(long)]
-    pub integrator: Option<String>,
+    /// Integrator [default gear].
+    #[arg(long, value_enum)]
+    pub integrator: Option<IntegratorKind>,
     /// Worker threads, 0 = one per core [default 0].
     #[arg(long)]
     pub threads: Option<usize>,
@@ -106,12 +106,12 @@ pub struct ShearArgs {
     /// [default 0: about 200 frames].
     #[arg(long, value_name = "N")]
     pub rrd_every: Option<u64>,
-    /// Grain colour in the recording: rotation, velocity, coordination, orientation [default rotation].
-    #[arg(long)]
-    pub rrd_colour: Option<String>,
-    /// Force chains in the recording: all, above_mean [default all].
-    #[arg(long)]
-    pub rrd_forces: Option<String>,
+    /// Grain colour in the recording [default rotation].
+    #[arg(long, value_enum)]
+    pub rrd_colour: Option<crate::record::ColourBy>,
+    /// Force chains in the recording [default all].
+    #[arg(long, value_enum)]
+    pub rrd_forces: Option<crate::record::ForceFilter>,
     /// Write ParaView files into this directory: a .vtp per frame and polydem.pvd.
     #[arg(long, value_name = "DIR")]
     pub vtk: Option<PathBuf>,
@@ -134,8 +134,20 @@ pub fn resolve_onto(mut cfg: ShearConfig, args: &ShearArgs) -> Result<ShearConfi
     macro_rules! take {
         ($($f:ident),*) => { $( if let Some(v) = args.$f.clone() { cfg.$f = v; } )* };
     }
-    take!(particles, width, height, aspect, orientation, seed, velocity, strain, pressure, friction, threads, every);
-    take!(rrd_every, rrd_colour, rrd_forces, profile_increment, background_damping, checkpoint_every);
+    take!(particles, width, height, aspect, seed, velocity, strain, pressure, friction, threads, every);
+    take!(rrd_every, profile_increment, background_damping, checkpoint_every);
+    if let Some(o) = args.orientation {
+        cfg.orientation = o.to_string();
+    }
+    if let Some(c) = args.rrd_colour {
+        cfg.rrd_colour = c.name().to_string();
+    }
+    if let Some(f) = args.rrd_forces {
+        cfg.rrd_forces = f.name().to_string();
+    }
+    if let Some(i) = args.integrator {
+        cfg.integrator = i;
+    }
     if args.no_settle_lateral {
         cfg.settle_lateral = false;
     }
@@ -159,13 +171,6 @@ pub fn resolve_onto(mut cfg: ShearConfig, args: &ShearArgs) -> Result<ShearConfi
     }
     if let Some(p) = &args.packing {
         cfg.packing = Some(p.clone());
-    }
-    if let Some(i) = &args.integrator {
-        cfg.integrator = match i.as_str() {
-            "gear" => IntegratorKind::Gear,
-            "verlet" => IntegratorKind::Verlet,
-            other => return Err(format!("integrator = {other} is not allowed: must be gear or verlet")),
-        };
     }
     cfg.validate().map_err(|e| e.to_string())?;
     Ok(cfg)

@@ -18,24 +18,16 @@ use crate::measure::{ContactStress, Coordination, contact_stress, coordination};
 use crate::prelude::*;
 
 /// Why a sample could not be generated.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GenerateError {
     /// The loose sample could not be made.
+    #[error("{0}")]
     Loose(LooseError),
     /// The compression failed.
+    #[error("{0}")]
     Compress(CompressError),
 }
 
-impl std::fmt::Display for GenerateError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Loose(e) => write!(f, "{e}"),
-            Self::Compress(e) => write!(f, "{e}"),
-        }
-    }
-}
-
-impl std::error::Error for GenerateError {}
 
 /// A generated sample.
 pub struct Generated {

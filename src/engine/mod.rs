@@ -427,7 +427,7 @@ impl crate::simulation::Plugin for EnginePlugin {
         }
         b.world.insert_resource(Engine::new());
         b.schedule.add_systems(engine_step.in_set(StepSet::Predict));
-        b.schedule.add_systems(crate::systems::clock::advance_clock.in_set(StepSet::Last));
+        b.schedule.add_systems(crate::systems::clock::advance_clock.in_set(crate::schedule::CorrectSystems::Clock));
     }
 }
 

@@ -2,9 +2,9 @@
 //! completed steps like [`MeasureEvery`](crate::measure::MeasureEvery).
 //!
 //! Systems in [`StepSet::Measure`](crate::schedule::StepSet::Measure) and
-//! [`StepSet::Output`](crate::schedule::StepSet::Output) run before the clock advances (in
-//! [`StepSet::Last`](crate::schedule::StepSet::Last)), so the step they complete is
-//! `clock.step + 1`: [`completed`] is the one place that says so.
+//! [`StepSet::Output`](crate::schedule::StepSet::Output) run after the clock advanced (at the
+//! end of [`StepSet::Correct`](crate::schedule::StepSet::Correct)), so the clock they read
+//! counts the step they complete.
 
 use bevy_ecs::prelude::*;
 
@@ -13,7 +13,7 @@ use crate::params::Clock;
 /// Steps completed and simulated time (s) at the end of the step now running, as a system
 /// in `Measure` or `Output` sees it.
 pub fn completed(clock: &Clock) -> (u64, f64) {
-    (clock.step + 1, clock.time + clock.dt)
+    (clock.step, clock.time)
 }
 
 /// Whether the step now running completes a multiple of `n` steps (`n = 0`: never).

@@ -107,32 +107,22 @@ pub fn mass_properties(v: &[DVec2], rho: f64) -> MassProperties {
 }
 
 /// Why a vertex list is not an admissible grain polygon.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PolygonError {
     /// Fewer than three vertices.
+    #[error("polygon has {0} vertices, needs at least 3")]
     TooFewVertices(usize),
     /// A coordinate is NaN or infinite.
+    #[error("polygon has a non-finite coordinate")]
     NonFinite,
     /// Area is zero or negative (clockwise or degenerate), m².
+    #[error("polygon area {0:e} m² is not positive (vertices must be counter-clockwise)")]
     NonPositiveArea(f64),
     /// The polygon turns clockwise at this vertex (not convex).
+    #[error("polygon is not convex at vertex {0}")]
     NotConvexAt(usize),
 }
 
-impl std::fmt::Display for PolygonError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            PolygonError::TooFewVertices(n) => write!(f, "polygon has {n} vertices, needs at least 3"),
-            PolygonError::NonFinite => write!(f, "polygon has a non-finite coordinate"),
-            PolygonError::NonPositiveArea(a) => {
-                write!(f, "polygon area {a:e} m² is not positive (vertices must be counter-clockwise)")
-            }
-            PolygonError::NotConvexAt(k) => write!(f, "polygon is not convex at vertex {k}"),
-        }
-    }
-}
-
-impl std::error::Error for PolygonError {}
 
 /// Check that `v` is a convex polygon with counter-clockwise vertices and positive area.
 /// Collinear consecutive vertices are accepted (turn of exactly zero).

@@ -36,7 +36,8 @@ use crate::prelude::*;
 use crate::simulation::{Plugin, SimulationBuilder};
 
 /// Measure after every `n`-th completed step (`n = 0`: never). A measurement system runs in
-/// the step whose [`Clock::step`] is `k n − 1`, so it sees the state after `k n` steps.
+/// the step that completes `k n` steps (its [`Clock::step`] reads `k n` in `Measure`), so it
+/// sees the state after `k n` steps.
 #[derive(Resource, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct MeasureEvery(pub u64);
 
@@ -44,7 +45,7 @@ pub struct MeasureEvery(pub u64);
 /// (false when the resource is absent or zero).
 pub fn measure_due(every: Option<Res<MeasureEvery>>, clock: Res<Clock>) -> bool {
     match every {
-        Some(n) if n.0 > 0 => (clock.step + 1) % n.0 == 0,
+        Some(n) if n.0 > 0 => clock.step % n.0 == 0,
         _ => false,
     }
 }
@@ -271,8 +272,8 @@ pub fn measure_micro(
 
     let fabric = MeanFabric::from_grains(&per.fabric);
     *micro = MicroTensors {
-        step: clock.step + 1,
-        time: clock.time + clock.dt,
+        step: clock.step,
+        time: clock.time,
         samples: micro.samples + 1,
         grains: per.id.len(),
         contacts: n_contacts,

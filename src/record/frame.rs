@@ -107,8 +107,8 @@ pub struct FrameQuery<'w, 's> {
 impl FrameQuery<'_, '_> {
     /// Gather the current state into `frame`, reusing its buffers.
     pub fn gather(&self, frame: &mut Frame) {
-        frame.step = self.clock.step + 1;
-        frame.time = self.clock.time + self.clock.dt;
+        frame.step = self.clock.step;
+        frame.time = self.clock.time;
         let mut rows: Vec<_> = self.grains.iter().collect();
         rows.sort_by_key(|r| r.1.0);
         frame.grains.clear();

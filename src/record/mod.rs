@@ -58,7 +58,7 @@ pub const RRD_AVAILABLE: bool = cfg!(feature = "rerun");
 pub const DEFAULT_FRAMES: u64 = 200;
 
 /// What colours the grain outlines of a recording.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum ColourBy {
     /// Accumulated rotation since shearing began (rad): diverging map, red counter-clockwise,
     /// blue clockwise, `tanh(θ/0.2 rad)` so that ±0.5 rad is nearly saturated.
@@ -84,6 +84,13 @@ impl ColourBy {
     pub const ALLOWED: &'static str = "one of rotation, velocity, coordination, orientation";
 }
 
+impl ColourBy {
+    /// The canonical name.
+    pub fn name(self) -> &'static str {
+        Self::NAMES.iter().find(|(_, v)| *v == self).map_or("rotation", |(n, _)| n)
+    }
+}
+
 impl std::str::FromStr for ColourBy {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
@@ -92,13 +99,14 @@ impl std::str::FromStr for ColourBy {
 }
 
 /// Which contacts the force-chain layer draws.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum ForceFilter {
     /// Every contact with a repulsive normal force.
     #[default]
     All,
     /// The paper's threshold: contacts whose normal force exceeds the frame's mean normal
     /// force (mean over all contacts of the frame).
+    #[value(name = "above_mean")]
     AboveMean,
 }
 
@@ -107,6 +115,13 @@ impl ForceFilter {
     pub const NAMES: [(&'static str, Self); 2] = [("all", Self::All), ("above_mean", Self::AboveMean)];
     /// The allowed values, as error messages say them.
     pub const ALLOWED: &'static str = "all or above_mean";
+}
+
+impl ForceFilter {
+    /// The canonical name.
+    pub fn name(self) -> &'static str {
+        Self::NAMES.iter().find(|(_, v)| *v == self).map_or("all", |(n, _)| n)
+    }
 }
 
 impl std::str::FromStr for ForceFilter {
@@ -161,9 +176,10 @@ pub fn frame_interval(requested: u64, total: u64, sample_every: u64) -> u64 {
     every * ((want / every as f64).round() as u64).max(1)
 }
 
-/// Whether this step completes a multiple of `every` steps.
+/// Whether the step that completed `step` steps (the clock in `Output`) completes a multiple
+/// of `every` steps.
 pub fn frame_due(step: u64, every: u64) -> bool {
-    every > 0 && (step + 1) % every == 0
+    every > 0 && step % every == 0
 }
 
 /// Adds the recorder systems to [`StepSet::Output`], each running only when its writer
@@ -188,16 +204,10 @@ impl Plugin for RecordPlugin {
 }
 
 /// A recording error, naming the file.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
 pub struct RecordError(pub String);
 
-impl std::fmt::Display for RecordError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for RecordError {}
 
 impl RecordError {
     pub(crate) fn at(path: &Path, e: impl std::fmt::Display) -> Self {

@@ -29,17 +29,22 @@ use super::tessellation::Domain;
 use crate::geometry::{Polygon, polygon_centroid};
 
 /// Orientation of the grains' long axes in a sample.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum Orientation {
     /// No stretch, no rotation (λ is ignored): `"iso"`.
+    #[value(name = "iso")]
     Iso,
     /// Long axis along x (horizontal): `"H"`.
+    #[value(name = "H")]
     H,
     /// Long axis along y (vertical): `"V"`.
+    #[value(name = "V")]
     V,
     /// Stretched as `H`, then each grain rotated randomly: `"HR"`.
+    #[value(name = "HR")]
     HR,
     /// Stretched as `V`, then each grain rotated randomly: `"VR"`.
+    #[value(name = "VR")]
     VR,
 }
 
@@ -78,16 +83,9 @@ impl std::fmt::Display for Orientation {
 }
 
 /// An orientation name that is none of `"iso"`, `"H"`, `"V"`, `"HR"`, `"VR"`.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown orientation {:?}; allowed values: iso, H, V, HR, VR", self.0)]
 pub struct ParseOrientationError(pub String);
-
-impl std::fmt::Display for ParseOrientationError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "unknown orientation {:?}; allowed values: iso, H, V, HR, VR", self.0)
-    }
-}
-
-impl std::error::Error for ParseOrientationError {}
 
 impl std::str::FromStr for Orientation {
     type Err = ParseOrientationError;

@@ -89,27 +89,19 @@ pub struct LooseSample {
 }
 
 /// Why a loose sample could not be made.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum LooseError {
     /// The tessellation failed.
+    #[error("{0}")]
     Tessellation(TessellationError),
     /// λ is not finite or below 1.
+    #[error("aspect ratio {0} must be finite and >= 1")]
     Aspect(f64),
     /// The spread factor is not finite or not above 1, or it leaves overlaps.
+    #[error("spread factor: {0}")]
     Spread(String),
 }
 
-impl std::fmt::Display for LooseError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Tessellation(e) => write!(f, "{e}"),
-            Self::Aspect(a) => write!(f, "aspect ratio {a} must be finite and >= 1"),
-            Self::Spread(s) => write!(f, "spread factor: {s}"),
-        }
-    }
-}
-
-impl std::error::Error for LooseError {}
 
 /// Tessellate, orient and spread (see the module documentation).
 pub fn loose_sample(p: &LooseParams) -> Result<LooseSample, LooseError> {

@@ -123,15 +123,19 @@ pub struct Tessellation {
 }
 
 /// Why a tessellation could not be made.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TessellationError {
     /// Zero grains, or a lattice with zero cells in a direction.
+    #[error("tessellation needs at least one grain")]
     NoGrains,
     /// Width/height not finite and positive.
+    #[error("width {0} and height {1} must be finite and > 0")]
     BadAspect(f64, f64),
     /// Mean diameter / spacing not finite and positive, m.
+    #[error("length {0} m must be finite and > 0")]
     BadLength(f64),
     /// The site list does not have `nx · ny` entries.
+    #[error("expected {expected} sites (nx·ny), found {found}")]
     SiteCount {
         /// Expected `nx · ny`.
         expected: usize,
@@ -139,27 +143,13 @@ pub enum TessellationError {
         found: usize,
     },
     /// A site is not inside its lattice cell (required for the neighbourhood bound).
+    #[error("site {0} is not inside its lattice cell")]
     SiteOutsideCell(usize),
     /// A cell came out degenerate (coincident sites).
+    #[error("Voronoi cell {0} is degenerate: {1}")]
     DegenerateCell(usize, PolygonError),
 }
 
-impl std::fmt::Display for TessellationError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::NoGrains => write!(f, "tessellation needs at least one grain"),
-            Self::BadAspect(w, h) => write!(f, "width {w} and height {h} must be finite and > 0"),
-            Self::BadLength(d) => write!(f, "length {d} m must be finite and > 0"),
-            Self::SiteCount { expected, found } => {
-                write!(f, "expected {expected} sites (nx·ny), found {found}")
-            }
-            Self::SiteOutsideCell(k) => write!(f, "site {k} is not inside its lattice cell"),
-            Self::DegenerateCell(k, e) => write!(f, "Voronoi cell {k} is degenerate: {e}"),
-        }
-    }
-}
-
-impl std::error::Error for TessellationError {}
 
 /// Lattice spacing `s = d √π / 2` (m) for mean area-equivalent diameter `d` (m).
 pub fn lattice_spacing(mean_diameter: f64) -> f64 {

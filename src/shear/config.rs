@@ -168,7 +168,8 @@ impl Default for ShearConfig {
 }
 
 /// A configuration value out of its allowed range.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{key} = {value} is not allowed: must be {allowed}")]
 pub struct ConfigError {
     /// The key.
     pub key: &'static str,
@@ -178,13 +179,6 @@ pub struct ConfigError {
     pub allowed: String,
 }
 
-impl std::fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} = {} is not allowed: must be {}", self.key, self.value, self.allowed)
-    }
-}
-
-impl std::error::Error for ConfigError {}
 
 fn check(ok: bool, key: &'static str, value: impl ToString, allowed: impl Into<String>) -> Result<(), ConfigError> {
     if ok { Ok(()) } else { Err(ConfigError { key, value: value.to_string(), allowed: allowed.into() }) }

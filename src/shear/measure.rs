@@ -254,8 +254,8 @@ pub fn measure_macro(
     let strain = g.strain(top, bottom);
     let solid = g.area_free + 0.5 * g.area_wall;
     *sample = MacroSample {
-        step: clock.step + 1,
-        time: clock.time + clock.dt,
+        step: clock.step,
+        time: clock.time,
         strain,
         shear_force,
         shear_force_bottom: g.sense * bottom.force.x,

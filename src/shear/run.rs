@@ -62,33 +62,25 @@ pub fn interrupted() -> bool {
 }
 
 /// An error that stops a run before it starts, or while writing files.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// The configuration is invalid.
+    #[error("{0}")]
     Config(super::config::ConfigError),
     /// The cell could not be built.
+    #[error("{0}")]
     Setup(super::setup::SetupError),
     /// A file could not be written.
+    #[error("{path}: {1}", path = .0.display())]
     Io(PathBuf, std::io::Error),
     /// A recording could not be created or finished.
+    #[error("{0}")]
     Record(crate::record::RecordError),
     /// A checkpoint could not be read or written, or does not fit the request.
+    #[error("{0}")]
     Checkpoint(String),
 }
 
-impl std::fmt::Display for RunError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            RunError::Config(e) => write!(f, "{e}"),
-            RunError::Setup(e) => write!(f, "{e}"),
-            RunError::Io(p, e) => write!(f, "{}: {e}", p.display()),
-            RunError::Record(e) => write!(f, "{e}"),
-            RunError::Checkpoint(s) => write!(f, "{s}"),
-        }
-    }
-}
-
-impl std::error::Error for RunError {}
 
 pub(super) fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, RunError> {
     r.map_err(|e| RunError::Io(path.to_path_buf(), e))

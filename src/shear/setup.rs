@@ -30,24 +30,16 @@ pub struct ShearCell {
 }
 
 /// Why a shear cell could not be built.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum SetupError {
     /// The packing has too few grains in a wall layer or in between.
+    #[error("wall layers: {0}")]
     Layers(String),
     /// The simulation could not be built.
+    #[error("{0}")]
     Build(BuildError),
 }
 
-impl std::fmt::Display for SetupError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            SetupError::Layers(s) => write!(f, "wall layers: {s}"),
-            SetupError::Build(e) => write!(f, "{e}"),
-        }
-    }
-}
-
-impl std::error::Error for SetupError {}
 
 /// Which layer a grain belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
