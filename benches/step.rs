@@ -76,8 +76,8 @@ fn rate(mut make: impl FnMut() -> Simulation, warm: u64, steps: u64, chunk: u64,
             done += k;
         }
         rates.push((grains as u64 * steps) as f64 / t0.elapsed().as_secs_f64());
-        if let Some(e) = sim.world.get_resource::<polydem::engine::Engine>() {
-            if std::env::var("PHASES").is_ok() {
+        if let Some(e) = sim.world.get_resource::<polydem::engine::Engine>()
+            && std::env::var("PHASES").is_ok() {
                 let total: f64 = e.phase_seconds.iter().sum();
                 let share: Vec<String> = e.phase_seconds.iter().map(|t| format!("{:.0}%", 100.0 * t / total)).collect();
                 let all: u64 = e.pair_outcomes.iter().sum();
@@ -91,7 +91,6 @@ fn rate(mut make: impl FnMut() -> Simulation, warm: u64, steps: u64, chunk: u64,
                     e.rebuilds
                 );
             }
-        }
     }
     rates.sort_by(|a, b| a.total_cmp(b));
     (rates[rates.len() / 2], grains)

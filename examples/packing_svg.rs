@@ -11,7 +11,7 @@ use polydem::sample::{Packing, svg};
 
 fn main() -> std::process::ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    if args.len() < 3 || args.len() % 2 == 0 {
+    if args.len() < 3 || args.len().is_multiple_of(2) {
         eprintln!("usage: packing_svg OUT.svg PACKING.json TITLE [PACKING.json TITLE ...]");
         return std::process::ExitCode::from(2);
     }

@@ -18,6 +18,12 @@
 //! b.add_systems(my_law.in_set(ForceSystems::Modify));
 //! ```
 #![warn(missing_docs)]
+// `!(x > 0.0)` is how the parameter checks reject NaN along with the out-of-range values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// ECS queries and system parameters are tuples of components by nature.
+#![allow(clippy::type_complexity)]
+// Index loops over the parallel arrays of the dense tables read better than zips of five.
+#![allow(clippy::needless_range_loop)]
 
 pub mod checkpoint;
 pub mod cli;

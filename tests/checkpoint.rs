@@ -189,7 +189,8 @@ fn damaged_or_missing_checkpoints_are_refused_by_name() {
     let bytes = std::fs::read(dir.join(FILE_NAME)).unwrap();
     let copy = tmp("damaged");
     std::fs::create_dir_all(&copy).unwrap();
-    for f in ["config.toml"] {
+    {
+        let f = "config.toml";
         std::fs::copy(dir.join(f), copy.join(f)).unwrap();
     }
     std::fs::write(copy.join(FILE_NAME), &bytes[..bytes.len() / 2]).unwrap();

@@ -97,13 +97,12 @@ proptest! {
         let area = |o: &Option<Overlap>| o.map_or(0.0, |o| o.area);
         prop_assert!((area(&ab) - area(&ba)).abs() <= tol, "area ab {} ba {}", area(&ab), area(&ba));
         prop_assert!((area(&ab) - area(&fast)).abs() <= tol, "area clip {} fast {}", area(&ab), area(&fast));
-        if let (Some(x), Some(y)) = (ab, ba) {
-            if x.area > 1e3 * tol {
+        if let (Some(x), Some(y)) = (ab, ba)
+            && x.area > 1e3 * tol {
                 // The centroid of a small overlap is as uncertain as its area is, relatively.
                 let slack = len_tol + c.size * tol / x.area;
                 prop_assert!((x.centroid - y.centroid).length() <= slack, "{x:?} {y:?}");
             }
-        }
         if let Discovery::TwoCrossings(t, clearance) = discover(a, &b_home, shift) {
             prop_assert!(clearance >= 0.0 && clearance.is_finite());
             let o = overlap_from_crossings(a, &b_home, shift, &t, 0.0, true);

@@ -207,7 +207,7 @@ fn force_chain_segments_are_the_contacts_above_the_mean_with_radius_proportional
     for _ in 0..600 {
         cell.sim.step();
         let step = cell.sim.clock().step;
-        if step % 50 == 0 {
+        if step.is_multiple_of(50) {
             let f: Vec<f64> = cell.sim.world.query::<&ContactForce>().iter(&cell.sim.world).map(|c| c.normal).collect();
             let mean = f.iter().sum::<f64>() / f.len() as f64;
             expected.insert(step as i64, f.into_iter().filter(|x| *x > mean).collect());

@@ -31,6 +31,7 @@ pub struct Cli {
 
 /// The subcommands.
 #[derive(Subcommand, Debug)]
+#[allow(clippy::large_enum_variant)] // parsed once per process
 pub enum Command {
     /// Build a sample (Voronoi grains, elongation), compress it isotropically with four
     /// walls to the target pressure (friction 0), write a packing file.

@@ -138,7 +138,7 @@ impl Engine {
     }
 
     fn sync_due(&self, world: &World, step: u64) -> bool {
-        let due = |k: u64| k > 0 && (step + 1) % k == 0;
+        let due = |k: u64| k > 0 && (step + 1).is_multiple_of(k);
         self.sync_at == Some(step)
             || world.get_resource::<crate::measure::MeasureEvery>().is_some_and(|m| due(m.0))
             || world.get_resource::<SyncPoints>().is_some_and(|s| s.0.iter().any(|k| due(*k)))

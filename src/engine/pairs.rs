@@ -180,13 +180,12 @@ fn detect(
     if d.length_squared() > p.reach * p.reach {
         return None;
     }
-    if let Discovery::TwoCrossings(t, clearance) = discover(va, vb, shift) {
-        if let Some(o) = overlap_from_crossings(va, vb, shift, &t, p.area_floor, extent) {
+    if let Discovery::TwoCrossings(t, clearance) = discover(va, vb, shift)
+        && let Some(o) = overlap_from_crossings(va, vb, shift, &t, p.area_floor, extent) {
             p.crossings = Some(t);
             p.budget = clearance - WAKE_MARGIN * p.reach;
             return Some(o);
         }
-    }
     p.crossings = None;
     p.budget = -1.0;
     // The disc is widened by the margin so round-off in the vertices cannot matter.

@@ -18,7 +18,7 @@ pub fn completed(clock: &Clock) -> (u64, f64) {
 
 /// Whether the step now running completes a multiple of `n` steps (`n = 0`: never).
 pub fn due(clock: &Clock, n: u64) -> bool {
-    n > 0 && completed(clock).0 % n == 0
+    n > 0 && completed(clock).0.is_multiple_of(n)
 }
 
 /// Run condition: the step completes a multiple of `n` steps (`n = 0`: never).

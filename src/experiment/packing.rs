@@ -10,7 +10,7 @@ use crate::sample::Packing;
 /// grains are spawned as free grains too (an experiment makes its own walls). Returns the
 /// entities in file order.
 pub fn spawn_packing(b: &mut SimulationBuilder, packing: &Packing) -> Vec<Entity> {
-    let mut material = packing.material.clone().unwrap_or_default();
+    let mut material = packing.material.unwrap_or_default();
     material.density = packing.density;
     b.materials(vec![material]);
     let mut out = Vec::with_capacity(packing.grains.len());

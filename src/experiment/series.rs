@@ -230,11 +230,10 @@ pub fn take_series_row(world: &mut World) {
     let step = completed(world.resource::<Clock>()).0;
     let mut out = world.resource_mut::<SeriesOutput>();
     out.rows += 1;
-    if let Some(csv) = out.csv.as_mut() {
-        if let Err(e) = csv.push(&values) {
+    if let Some(csv) = out.csv.as_mut()
+        && let Err(e) = csv.push(&values) {
             out.error.get_or_insert(e.to_string());
         }
-    }
     world.insert_resource(LatestRow { step, names, values });
 }
 

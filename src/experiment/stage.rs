@@ -155,11 +155,10 @@ impl<'a> Stage<'a> {
     /// Run up to the next check or the end of the stage. A stop request is looked at before
     /// every chunk, so a stage stopped by a signal has done only whole chunks.
     pub fn advance(&mut self, sim: &mut Simulation) -> Advance {
-        if self.progress.is_none() {
-            if let Some(grains) = self.report {
+        if self.progress.is_none()
+            && let Some(grains) = self.report {
                 self.progress = Some(Progress::new(&self.name, self.max_steps, grains, true));
             }
-        }
         loop {
             if self.done >= self.max_steps {
                 return Advance::Ended(self.end(Ending::MaxSteps));
@@ -176,7 +175,7 @@ impl<'a> Stage<'a> {
                 None => sim.run(n),
             }
             self.done += n;
-            if self.done % self.check_every == 0 {
+            if self.done.is_multiple_of(self.check_every) {
                 return Advance::Check(self.done);
             }
         }

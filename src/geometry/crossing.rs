@@ -105,13 +105,11 @@ fn crossed_edge(
     let mut best: Option<(usize, f64)> = None;
     for k in 0..nq {
         let (d0, d1) = (d[s][k], d[e][k]);
-        let t = if entering && d0 < 0.0 && d1 >= 0.0 {
-            d0 / (d0 - d1)
-        } else if !entering && d0 >= 0.0 && d1 < 0.0 {
-            d0 / (d0 - d1)
-        } else {
+        let crosses = if entering { d0 < 0.0 && d1 >= 0.0 } else { d0 >= 0.0 && d1 < 0.0 };
+        if !crosses {
             continue;
-        };
+        }
+        let t = d0 / (d0 - d1);
         let better = match best {
             None => true,
             Some((_, b)) => {
@@ -137,16 +135,14 @@ fn transitions(inside: &[bool]) -> Option<(usize, usize)> {
     let (mut enter, mut leave) = (None, None);
     for i in 0..n {
         match (inside[i], inside[next(i, n)]) {
-            (false, true) => {
-                if enter.replace(i).is_some() {
+            (false, true)
+                if enter.replace(i).is_some() => {
                     return None;
                 }
-            }
-            (true, false) => {
-                if leave.replace(i).is_some() {
+            (true, false)
+                if leave.replace(i).is_some() => {
                     return None;
                 }
-            }
             _ => {}
         }
     }

@@ -4,10 +4,11 @@
 //! * [`stress`]: the Rothenburg–Selvadurai stress tensor `σ_ij = (1/V) Σ_c l_i f_j`, N/m
 //!   (compression positive); [`contacts`]: contact counts and coordination;
 //! * micro-mechanics: [`tensor2`] (2×2 tensors, principal directions in degrees),
-//! [`anisotropy`] (deviators, quotients, the orientation tensor and their sign convention),
-//! [`fabric`], [`inertia`], [`polar`] and [`histogram`] (distributions with bin edges),
-//! [`localisation`] (layer profiles, shear-band width), [`layers`] (per-layer kinematics and structure), [`rotation_stats`], and the ECS side in
-//! [`systems`] ([`MicroMeasurePlugin`]).
+//!   [`anisotropy`] (deviators, quotients, the orientation tensor and their sign convention),
+//!   [`fabric`], [`inertia`], [`polar`] and [`histogram`] (distributions with bin edges),
+//!   [`localisation`] (layer profiles, shear-band width), [`layers`] (per-layer kinematics
+//!   and structure), [`rotation_stats`], and the ECS side in [`systems`]
+//!   ([`MicroMeasurePlugin`]).
 
 pub mod anisotropy;
 pub mod contacts;

@@ -45,7 +45,7 @@ pub struct MeasureEvery(pub u64);
 /// (false when the resource is absent or zero).
 pub fn measure_due(every: Option<Res<MeasureEvery>>, clock: Res<Clock>) -> bool {
     match every {
-        Some(n) if n.0 > 0 => clock.step % n.0 == 0,
+        Some(n) if n.0 > 0 => clock.step.is_multiple_of(n.0),
         _ => false,
     }
 }

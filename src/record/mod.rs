@@ -179,7 +179,7 @@ pub fn frame_interval(requested: u64, total: u64, sample_every: u64) -> u64 {
 /// Whether the step that completed `step` steps (the clock in `Output`) completes a multiple
 /// of `every` steps.
 pub fn frame_due(step: u64, every: u64) -> bool {
-    every > 0 && step % every == 0
+    every > 0 && step.is_multiple_of(every)
 }
 
 /// Adds the recorder systems to [`StepSet::Output`], each running only when its writer

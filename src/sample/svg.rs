@@ -31,7 +31,7 @@ pub fn packings_svg(panels: &[(&Packing, &str)], width_px: f64) -> String {
         let (w, h) = (p.domain.width * scale, p.domain.height * scale);
         let y0 = TITLE + MARGIN + (max_h * scale - h);
         s += &format!("<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"14\">{}</text>\n", x0, TITLE, escape(title));
-        s += &format!("<g stroke=\"#333\" stroke-width=\"0.4\">\n");
+        s += "<g stroke=\"#333\" stroke-width=\"0.4\">\n";
         for g in &p.grains {
             let shape = grain_shape(&g.vertices);
             let hue = (2.0 * shape.major_axis_angle).to_degrees();

@@ -163,7 +163,7 @@ pub fn lattice_shape(n: usize, aspect: f64) -> (usize, usize) {
     let mut best = (n, 1);
     let mut best_err = f64::INFINITY;
     for nx in 1..=n {
-        if n % nx == 0 {
+        if n.is_multiple_of(nx) {
             let err = ((nx as f64 / (n / nx) as f64) / aspect).ln().abs();
             if err < best_err - 1e-12 {
                 best_err = err;

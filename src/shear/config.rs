@@ -540,8 +540,8 @@ impl ShearConfig {
         let t_c = std::f64::consts::PI * (0.5 * g.lightest_mass / self.normal_stiffness).sqrt();
         let bound = MAX_DT_FRACTION * t_c;
         let dt = self.dt.unwrap_or(self.dt_fraction * t_c);
-        if let Some(given) = self.dt {
-            if !(given <= bound) {
+        if let Some(given) = self.dt
+            && !(given <= bound) {
                 return refuse(
                     "dt",
                     format!(
@@ -554,7 +554,6 @@ impl ShearConfig {
                     ),
                 );
             }
-        }
         for (key, nu) in [
             ("normal_damping", self.normal_damping),
             ("damping_ratio", self.damping_ratio * self.normal_damping),

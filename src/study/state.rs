@@ -76,7 +76,7 @@ pub fn strain_reached(dir: &Path) -> Option<f64> {
     let text = std::fs::read_to_string(dir.join("series.csv")).ok()?;
     let mut lines = text.lines();
     let col = lines.next()?.split(',').position(|h| h == "strain")?;
-    let last = lines.filter(|l| !l.trim().is_empty()).last()?;
+    let last = lines.rfind(|l| !l.trim().is_empty())?;
     last.split(',').nth(col)?.parse().ok()
 }
 

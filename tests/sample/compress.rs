@@ -55,7 +55,7 @@ fn compression_reaches_the_target_and_wall_stress_equals_contact_stress() {
     // The stop criterion: every wall within 1 %, kinetic energy below the threshold.
     assert!(st.worst_relative_error(p) <= cp.stop.pressure_tolerance, "{:?}", st.pressures);
     assert!(g.compressed.kinetic <= cp.stop.kinetic_tolerance);
-    assert_eq!(g.compressed.sim.diagnostics().failed(), false);
+    assert!(!g.compressed.sim.diagnostics().failed());
     // Rothenburg–Selvadurai stress over the box area = the walls' pressures, within 2 %.
     let t: Tensor2 = g.stress.total();
     let side = 0.5 * (st.pressures[0] + st.pressures[1]);
