@@ -77,20 +77,21 @@ fn rate(mut make: impl FnMut() -> Simulation, warm: u64, steps: u64, chunk: u64,
         }
         rates.push((grains as u64 * steps) as f64 / t0.elapsed().as_secs_f64());
         if let Some(e) = sim.world.get_resource::<polydem::engine::Engine>()
-            && std::env::var("PHASES").is_ok() {
-                let total: f64 = e.phase_seconds.iter().sum();
-                let share: Vec<String> = e.phase_seconds.iter().map(|t| format!("{:.0}%", 100.0 * t / total)).collect();
-                let all: u64 = e.pair_outcomes.iter().sum();
-                let o: Vec<String> =
-                    e.pair_outcomes.iter().map(|n| format!("{:.1}%", 100.0 * *n as f64 / all as f64)).collect();
-                eprintln!(
-                    "phases (predict, list, pairs, gather+correct, write ECS, read ECS): {}; {} pairs; outcomes (skipped, circles apart, clipped apart, contact detected, contained, contact from kept crossings): {}; {} list builds",
-                    share.join(" "),
-                    e.pair_count(),
-                    o.join(" "),
-                    e.rebuilds
-                );
-            }
+            && std::env::var("PHASES").is_ok()
+        {
+            let total: f64 = e.phase_seconds.iter().sum();
+            let share: Vec<String> = e.phase_seconds.iter().map(|t| format!("{:.0}%", 100.0 * t / total)).collect();
+            let all: u64 = e.pair_outcomes.iter().sum();
+            let o: Vec<String> =
+                e.pair_outcomes.iter().map(|n| format!("{:.1}%", 100.0 * *n as f64 / all as f64)).collect();
+            eprintln!(
+                "phases (predict, list, pairs, gather+correct, write ECS, read ECS): {}; {} pairs; outcomes (skipped, circles apart, clipped apart, contact detected, contained, contact from kept crossings): {}; {} list builds",
+                share.join(" "),
+                e.pair_count(),
+                o.join(" "),
+                e.rebuilds
+            );
+        }
     }
     rates.sort_by(|a, b| a.total_cmp(b));
     (rates[rates.len() / 2], grains)

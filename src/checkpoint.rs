@@ -30,7 +30,6 @@ pub enum CheckpointError {
     Version(PathBuf, u32, u32),
 }
 
-
 fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in bytes {

@@ -52,7 +52,6 @@ pub enum BuildError {
     Parameter(String),
 }
 
-
 /// Builds a [`Simulation`]: grains, walls, plugins and extra systems.
 pub struct SimulationBuilder {
     /// The world being populated.
@@ -203,13 +202,15 @@ impl SimulationBuilder {
             return Err(BuildError::Parameter(format!("dt_fraction = {} must be in (0, 0.5]", p.dt_fraction)));
         }
         if let Some(dt) = p.dt
-            && !(dt > 0.0 && dt.is_finite()) {
-                return Err(BuildError::Parameter(format!("dt = {dt} s must be positive and finite")));
-            }
+            && !(dt > 0.0 && dt.is_finite())
+        {
+            return Err(BuildError::Parameter(format!("dt = {dt} s must be positive and finite")));
+        }
         if let Some(px) = p.periodic_x
-            && !(px.width > 0.0 && px.width.is_finite() && px.x_min.is_finite()) {
-                return Err(BuildError::Parameter(format!("periodic width = {} m must be positive", px.width)));
-            }
+            && !(px.width > 0.0 && px.width.is_finite() && px.x_min.is_finite())
+        {
+            return Err(BuildError::Parameter(format!("periodic width = {} m must be positive", px.width)));
+        }
         let dt = match self.params.dt {
             Some(dt) => dt,
             None => critical_time(&mut self.world).ok_or(BuildError::NoTimeStep)? * self.params.dt_fraction,

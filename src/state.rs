@@ -161,7 +161,6 @@ pub enum StateError {
     Build(BuildError),
 }
 
-
 fn axis_state(a: AxisControl) -> AxisState {
     match a {
         AxisControl::Velocity(v) => AxisState::Velocity(b(v)),

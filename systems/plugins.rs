@@ -1,6 +1,6 @@
 //! The default plugins: each adds one stage's systems and resources. The default list is
 //! data ([`default_plugins`]); a user removes or replaces any entry on the
-//! [`SimulationBuilder`](crate::simulation::SimulationBuilder).
+//! [`crate::simulation::SimulationBuilder`].
 
 use bevy_ecs::prelude::*;
 

@@ -113,7 +113,10 @@ fn degenerate_configurations_give_finite_results() {
         ("touching edge", moved(&a, DVec2::new(1.0, 0.0))),
         ("touching corner", moved(&a, DVec2::new(1.0, 1.0))),
         ("shared edge line, half overlap", moved(&a, DVec2::new(0.5, 0.0))),
-        ("vertex on edge", moved(&rotated(&a, std::f64::consts::FRAC_PI_4), DVec2::new(0.5 + std::f64::consts::FRAC_1_SQRT_2, 0.0))),
+        (
+            "vertex on edge",
+            moved(&rotated(&a, std::f64::consts::FRAC_PI_4), DVec2::new(0.5 + std::f64::consts::FRAC_1_SQRT_2, 0.0)),
+        ),
         ("contained", moved(&square(0.2), DVec2::new(0.1, 0.1))),
         ("near-zero overlap", moved(&a, DVec2::new(1.0 - 1e-13, 0.3))),
         ("crossed (X)", rectangle(3.0, 0.2).vertices),

@@ -6,11 +6,11 @@
 //! band) 36 against 192 ± 14 rad/s; there the band is about one grain wide and the grains
 //! slide past each other more than they roll.
 
+use polydem::compression::*;
 use polydem::measure::Tensor2;
 use polydem::measure::layers::{LayerGrain, layer_profiles, strip_area};
 use polydem::measure::localisation::Layers;
 use polydem::prelude::*;
-use polydem::compression::*;
 use polydem::sample::*;
 use polydem::shear::layers::LayerSeries;
 use polydem::shear::*;

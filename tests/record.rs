@@ -6,10 +6,10 @@
 use polydem::measure::MeasureEvery;
 use polydem::prelude::*;
 use polydem::record::rrd::{RrdOptions, RrdRecorder};
-use polydem::shear::recording::series_lines;
 use polydem::record::vtk::COLLECTION;
 use polydem::record::{ForceFilter, RecordPlugin};
 use polydem::sample::*;
+use polydem::shear::recording::series_lines;
 use polydem::shear::*;
 use rerun::components::{LineStrip2D, Radius, Scalar};
 use rerun::log::{Chunk, LogMsg};

@@ -19,16 +19,18 @@ fn tmp(name: &str) -> std::path::PathBuf {
 #[test]
 fn bad_values_name_the_key_and_the_allowed_range() {
     let out = tmp("bad").to_string_lossy().to_string();
-    for (flag, value, key) in [
-        ("--aspect", "0.5", "aspect"),
-        ("--orientation", "diagonal", "orientation"),
-        ("--velocity", "-1", "velocity"),
-        ("--integrator", "euler", "integrator"),
-        ("--strain", "0", "strain"),
+    // Numbers: the key and its range ("must be …"); enumerations: clap names the flag and
+    // lists the values.
+    for (flag, value, key, allowed) in [
+        ("--aspect", "0.5", "aspect", "must be"),
+        ("--orientation", "diagonal", "orientation", "[possible values: iso, H, V, HR, VR]"),
+        ("--velocity", "-1", "velocity", "must be"),
+        ("--integrator", "euler", "integrator", "[possible values: gear, verlet]"),
+        ("--strain", "0", "strain", "must be"),
     ] {
         let (code, _, err) = polydem(&["shear", "--out", &out, flag, value]);
         assert_eq!(code, 2, "{flag} {value}: {err}");
-        assert!(err.contains(key) && err.contains("must be"), "{flag} {value}: {err}");
+        assert!(err.contains(key) && err.contains(allowed), "{flag} {value}: {err}");
         assert!(!err.contains("panicked"), "{err}");
     }
 }

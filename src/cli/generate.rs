@@ -4,7 +4,7 @@
 //! polydem generate --particles 1500 --aspect 2.3 --orientation H --seed 1 --out h.json
 //! ```
 //!
-//! Pipeline and defaults: [`crate::compression::generate`] (loose sample, compression with
+//! Pipeline and defaults: [`crate::compression::generate()`] (loose sample, compression with
 //! four walls and μ = 0, then μ restored in the stored material). Progress goes to stderr
 //! (about every 10 s), the summary to stdout. 1500 grains take a few minutes on two cores.
 
@@ -13,8 +13,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::{number_above, number_in};
-use crate::params::Material;
 use crate::compression::{CompressParams, StopCriterion, generate};
+use crate::params::Material;
 use crate::sample::loose::{LooseParams, box_aspect_note};
 use crate::sample::tessellation::TessellationParams;
 use crate::sample::{Orientation, shape_summary, svg};
@@ -46,7 +46,7 @@ pub struct GenerateArgs {
     /// Target confining pressure p [N/m] (2D stress; default p/k_n = 1e-3).
     #[arg(long, allow_negative_numbers = true, default_value_t = 1.6e5, value_parser = number_above(0.0, 8e6, " N/m"))]
     pub pressure: f64,
-    /// Mean area-equivalent grain diameter d [m].
+    /// Mean area-equivalent grain diameter d \[m\].
     #[arg(long, allow_negative_numbers = true, default_value_t = 1e-3, value_parser = number_above(0.0, 1.0, " m"))]
     pub diameter: f64,
     /// Interparticle friction μ stored for the experiment (the compression uses 0).

@@ -23,7 +23,7 @@ pub enum Action {
     /// Run the study's runs on this machine, N at a time; completed runs are skipped and
     /// stopped ones resumed. Ctrl-C or SIGTERM stops every run with its checkpoint (exit 3).
     Run {
-        /// The study file (TOML: out, [base], [axes], [[rows]]).
+        /// The study file (TOML: out, `[base]`, `[axes]`, `[[rows]]`).
         file: PathBuf,
         /// Runs at a time.
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]

@@ -10,12 +10,12 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 
 use super::run::{CompressError, CompressParams, Compressed, compress};
+use crate::measure::{ContactStress, Coordination, contact_stress, coordination};
+use crate::prelude::*;
 use crate::sample::loose::{LooseError, LooseParams, LooseSample, loose_sample};
 use crate::sample::packing_file::{GrainRecord, Packing};
 use crate::sample::preparation::Preparation;
 use crate::sample::tessellation::Domain;
-use crate::measure::{ContactStress, Coordination, contact_stress, coordination};
-use crate::prelude::*;
 
 /// Why a sample could not be generated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -27,7 +27,6 @@ pub enum GenerateError {
     #[error("{0}")]
     Compress(CompressError),
 }
-
 
 /// A generated sample.
 pub struct Generated {

@@ -1,6 +1,6 @@
 //! The isotropic compression of a loose sample to a target pressure — step 4 of the sample
 //! pipeline of the reference study (Peña et al. 2007, "Generation of samples"; steps 1–3,
-//! pure geometry, are in [`crate::sample`]) — and [`generate`], the whole pipeline.
+//! pure geometry, are in [`crate::sample`]) — and [`generate()`](generate::generate), the whole pipeline.
 //!
 //! * [`run`]: the compression: four walls of a [`WallBox`](crate::experiment::WallBox),
 //!   each a stress servo at `p`, μ = 0, damped; one [`Stage`](crate::experiment::Stage)
@@ -8,7 +8,7 @@
 //! * [`damping`]: the box-wide damping of the wall servos and the affine damping of the
 //!   grains;
 //! * [`params`]: its parameters, stop criterion and errors;
-//! * [`generate`]: tessellate, elongate, spread, compress; the [`Packing`](crate::sample::Packing)
+//! * [`generate`](mod@generate): tessellate, elongate, spread, compress; the [`Packing`](crate::sample::Packing)
 //!   with its [`Preparation`](crate::sample::Preparation) record.
 
 pub mod damping;

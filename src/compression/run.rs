@@ -204,7 +204,10 @@ pub fn compress(sample: &LooseSample, p: &CompressParams) -> Result<Compressed, 
             let diag = sim.diagnostics();
             let what = match end.ending {
                 Ending::Failed(_) => {
-                    format!("{} contained contacts, {} non-finite grains", diag.contained_contacts, diag.non_finite_grains)
+                    format!(
+                        "{} contained contacts, {} non-finite grains",
+                        diag.contained_contacts, diag.non_finite_grains
+                    )
                 }
                 other => format!("{other:?}"),
             };
@@ -214,10 +217,13 @@ pub fn compress(sample: &LooseSample, p: &CompressParams) -> Result<Compressed, 
             settling_from = Some(step);
             sim.world.insert_resource(AffineDamping(p.settle_damping));
             sim.world.resource_mut::<CompressionServo>().damping = WallDamping::Volumetric;
-            note(p.progress, &format!(
-                "compress: step {step}: jammed (every wall at >= {} p); settling with affine damping {} s^-1",
-                p.settle_fraction, p.settle_damping
-            ));
+            note(
+                p.progress,
+                &format!(
+                    "compress: step {step}: jammed (every wall at >= {} p); settling with affine damping {} s^-1",
+                    p.settle_fraction, p.settle_damping
+                ),
+            );
         }
         let pressure_ok = settling_from.is_some() && state.worst_relative_error(p.pressure) <= s.pressure_tolerance;
         let ok = pressure_ok && kinetic <= s.kinetic_tolerance;
@@ -226,11 +232,14 @@ pub fn compress(sample: &LooseSample, p: &CompressParams) -> Result<Compressed, 
         if relaxed_from.is_none() && s.relax_after > 0 && pressure_held >= s.relax_after {
             relaxed_from = Some(step);
             set_friction(&mut sim, p.material.friction);
-            note(p.progress, &format!(
-                "compress: step {step}: pressures within {} of p for {} checks, E_kin/(N p d²) {kinetic:.2e}; \
+            note(
+                p.progress,
+                &format!(
+                    "compress: step {step}: pressures within {} of p for {} checks, E_kin/(N p d²) {kinetic:.2e}; \
                  relaxing with friction μ = {}",
-                s.pressure_tolerance, s.relax_after, p.material.friction
-            ));
+                    s.pressure_tolerance, s.relax_after, p.material.friction
+                ),
+            );
         }
         if passed >= s.consecutive {
             stage.reached();

@@ -52,7 +52,7 @@ pub struct Body {
     pub radius: f64,
     /// Area, m².
     pub area: f64,
-    /// Index of the grain's wall in [`Walls`], or [`FREE`].
+    /// Index of the grain's wall in the engine's walls (`Walls`), or [`FREE`].
     pub wall: u32,
     /// Material index.
     pub material: u16,

@@ -45,7 +45,7 @@ pub struct Pair {
     pub ref_angles: (f64, f64),
     /// How far the two grains may move relative to each other from that state before the
     /// pair must be detected again, m (a gap for a separated pair, the crossings' clearance
-    /// for a contact; negative: detect every step). See [`evaluate`].
+    /// for a contact; negative: detect every step). See `evaluate`.
     pub budget: f64,
     /// Which edges cross, for a contact whose boundaries cross twice.
     pub crossings: Option<Crossings>,
@@ -181,11 +181,12 @@ fn detect(
         return None;
     }
     if let Discovery::TwoCrossings(t, clearance) = discover(va, vb, shift)
-        && let Some(o) = overlap_from_crossings(va, vb, shift, &t, p.area_floor, extent) {
-            p.crossings = Some(t);
-            p.budget = clearance - WAKE_MARGIN * p.reach;
-            return Some(o);
-        }
+        && let Some(o) = overlap_from_crossings(va, vb, shift, &t, p.area_floor, extent)
+    {
+        p.crossings = Some(t);
+        p.budget = clearance - WAKE_MARGIN * p.reach;
+        return Some(o);
+    }
     p.crossings = None;
     p.budget = -1.0;
     // The disc is widened by the margin so round-off in the vertices cannot matter.

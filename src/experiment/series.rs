@@ -79,7 +79,10 @@ impl Series {
         let step: Extract = Box::new(|w| completed(w.resource::<Clock>()).0 as f64);
         let time: Extract = Box::new(|w| completed(w.resource::<Clock>()).1);
         Self {
-            columns: vec![Column::new("step", "steps completed", ColumnKind::Step), Column::new("time", "s", ColumnKind::Time)],
+            columns: vec![
+                Column::new("step", "steps completed", ColumnKind::Step),
+                Column::new("time", "s", ColumnKind::Time),
+            ],
             source: Source::Columns(vec![step, time]),
         }
     }
@@ -231,9 +234,10 @@ pub fn take_series_row(world: &mut World) {
     let mut out = world.resource_mut::<SeriesOutput>();
     out.rows += 1;
     if let Some(csv) = out.csv.as_mut()
-        && let Err(e) = csv.push(&values) {
-            out.error.get_or_insert(e.to_string());
-        }
+        && let Err(e) = csv.push(&values)
+    {
+        out.error.get_or_insert(e.to_string());
+    }
     world.insert_resource(LatestRow { step, names, values });
 }
 

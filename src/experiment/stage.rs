@@ -156,9 +156,10 @@ impl<'a> Stage<'a> {
     /// every chunk, so a stage stopped by a signal has done only whole chunks.
     pub fn advance(&mut self, sim: &mut Simulation) -> Advance {
         if self.progress.is_none()
-            && let Some(grains) = self.report {
-                self.progress = Some(Progress::new(&self.name, self.max_steps, grains, true));
-            }
+            && let Some(grains) = self.report
+        {
+            self.progress = Some(Progress::new(&self.name, self.max_steps, grains, true));
+        }
         loop {
             if self.done >= self.max_steps {
                 return Advance::Ended(self.end(Ending::MaxSteps));

@@ -135,14 +135,12 @@ fn transitions(inside: &[bool]) -> Option<(usize, usize)> {
     let (mut enter, mut leave) = (None, None);
     for i in 0..n {
         match (inside[i], inside[next(i, n)]) {
-            (false, true)
-                if enter.replace(i).is_some() => {
-                    return None;
-                }
-            (true, false)
-                if leave.replace(i).is_some() => {
-                    return None;
-                }
+            (false, true) if enter.replace(i).is_some() => {
+                return None;
+            }
+            (true, false) if leave.replace(i).is_some() => {
+                return None;
+            }
             _ => {}
         }
     }

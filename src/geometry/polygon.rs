@@ -123,7 +123,6 @@ pub enum PolygonError {
     NotConvexAt(usize),
 }
 
-
 /// Check that `v` is a convex polygon with counter-clockwise vertices and positive area.
 /// Collinear consecutive vertices are accepted (turn of exactly zero).
 pub fn is_convex_ccw(v: &[DVec2]) -> Result<(), PolygonError> {

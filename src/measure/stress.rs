@@ -62,9 +62,10 @@ pub fn contact_stress(world: &World, area: f64) -> ContactStress {
     let table = world.get_resource::<GrainTable>();
     let centre = |e: Entity, slot: u32| -> DVec2 {
         if let Some(t) = table
-            && t.entity.get(slot as usize) == Some(&e) {
-                return t.position[slot as usize];
-            }
+            && t.entity.get(slot as usize) == Some(&e)
+        {
+            return t.position[slot as usize];
+        }
         world.get::<Position>(e).map_or(DVec2::ZERO, |p| p.0)
     };
     let free = |e: Entity, _slot: u32| world.get::<WallMember>(e).is_none();

@@ -376,7 +376,8 @@ impl Plugin for MicroMeasurePlugin {
         let (start, end) = self.strain_window;
         b.world.insert_resource(LayerRotation::new(self.layers, self.strain_unit, start, end));
         b.schedule.add_systems(
-            (measure_micro.run_if(measure_due), measure_rotation_profile.run_if(measure_due)).in_set(MeasureSystems::Compute),
+            (measure_micro.run_if(measure_due), measure_rotation_profile.run_if(measure_due))
+                .in_set(MeasureSystems::Compute),
         );
     }
 }

@@ -2,7 +2,7 @@
 //! feature) and ParaView `.vtp`/`.pvd` files ([`vtk`]).
 //!
 //! Both follow the same pattern (architecture pattern 5): [`RecordPlugin`] adds their systems
-//! to [`StepSet::Output`], each gated by `resource_exists` on its writer resource, so a run
+//! to `OutputSystems::Record`, each gated by `resource_exists` on its writer resource, so a run
 //! records only when the experiment inserted a writer ([`rrd::RrdRecorder`],
 //! [`vtk::VtkWriter`]); nothing outside this module knows that Rerun exists.
 //!
@@ -36,7 +36,7 @@ pub use hook::{RecordRequest, finish, start};
 /// ([`crate::experiment::LatestRow`]), the entity path it is logged at and its label.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SeriesLine {
-    /// Column name in [`LatestRow`].
+    /// Column name in [`crate::experiment::LatestRow`].
     pub column: String,
     /// Entity path, below `series/`.
     pub path: String,
@@ -182,7 +182,7 @@ pub fn frame_due(step: u64, every: u64) -> bool {
     every > 0 && step.is_multiple_of(every)
 }
 
-/// Adds the recorder systems to [`StepSet::Output`], each running only when its writer
+/// Adds the recorder systems to [`OutputSystems::Record`], each running only when its writer
 /// resource exists. Adding the plugin costs nothing when no writer is inserted.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct RecordPlugin;
@@ -207,7 +207,6 @@ impl Plugin for RecordPlugin {
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct RecordError(pub String);
-
 
 impl RecordError {
     pub(crate) fn at(path: &Path, e: impl std::fmt::Display) -> Self {

@@ -5,7 +5,7 @@
 //! 1. [`tessellate`] a jittered square lattice **periodic in x and y**, so that every grain
 //!    is a whole Voronoi cell (a clipped tessellation would give the boundary grains a
 //!    straight cut edge); the periodicity is dropped afterwards, the grains go into a box
-//!    closed by four walls ([`super::compress`]). The lattice shape is chosen for the box
+//!    closed by four walls ([`crate::compression::run`]). The lattice shape is chosen for the box
 //!    **after** elongation (see "Box aspect" below);
 //! 2. [`apply_orientation`] with aspect ratio λ (random rotations for HR / VR drawn from
 //!    [`Rng::stream`]`(seed, 1)`, independent of the site positions);
@@ -101,7 +101,6 @@ pub enum LooseError {
     #[error("spread factor: {0}")]
     Spread(String),
 }
-
 
 /// Tessellate, orient and spread (see the module documentation).
 pub fn loose_sample(p: &LooseParams) -> Result<LooseSample, LooseError> {

@@ -11,7 +11,7 @@
 //! 4. isotropic compression by four rigid walls to the target pressure with μ = 0, then μ
 //!    restored for the experiment: a simulation, in [`crate::compression`].
 //!
-//! [`crate::compression::generate`] runs the whole pipeline and returns the [`Packing`] with its
+//! [`crate::compression::generate()`] runs the whole pipeline and returns the [`Packing`] with its
 //! [`Preparation`] record; [`loose`] runs steps 1–3 with the defaults of the study (and the choice of the spread
 //! factor).
 //!

@@ -493,9 +493,10 @@ fn check_grain_fields(g: &Value) -> Result<(), String> {
         return Err(format!("a grain must be an object, found {}", kind(g)));
     };
     if let Some(v) = o.get("id")
-        && !v.is_u64() {
-            return Err(format!("id: must be a non-negative integer, found {}", kind(v)));
-        }
+        && !v.is_u64()
+    {
+        return Err(format!("id: must be a non-negative integer, found {}", kind(v)));
+    }
     if let Some(v) = o.get("vertices") {
         let Some(a) = v.as_array() else {
             return Err(format!("vertices: must be an array of [x, y] pairs, found {}", kind(v)));

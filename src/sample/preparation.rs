@@ -46,7 +46,7 @@ pub struct Preparation {
     /// Time step, s.
     pub dt: f64,
     /// Step from which the compression went on with friction μ (frictional relaxation of
-    /// [`super::compress`]); absent when the frictionless packing met the stop criterion.
+    /// [`crate::compression::run`]); absent when the frictionless packing met the stop criterion.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub relaxed_from: Option<u64>,
 }

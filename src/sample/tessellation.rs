@@ -150,7 +150,6 @@ pub enum TessellationError {
     DegenerateCell(usize, PolygonError),
 }
 
-
 /// Lattice spacing `s = d √π / 2` (m) for mean area-equivalent diameter `d` (m).
 pub fn lattice_spacing(mean_diameter: f64) -> f64 {
     0.5 * mean_diameter * std::f64::consts::PI.sqrt()

@@ -179,7 +179,6 @@ pub struct ConfigError {
     pub allowed: String,
 }
 
-
 fn check(ok: bool, key: &'static str, value: impl ToString, allowed: impl Into<String>) -> Result<(), ConfigError> {
     if ok { Ok(()) } else { Err(ConfigError { key, value: value.to_string(), allowed: allowed.into() }) }
 }
@@ -541,19 +540,20 @@ impl ShearConfig {
         let bound = MAX_DT_FRACTION * t_c;
         let dt = self.dt.unwrap_or(self.dt_fraction * t_c);
         if let Some(given) = self.dt
-            && !(given <= bound) {
-                return refuse(
-                    "dt",
-                    format!(
-                        "dt = {given:e} s is above the stability bound t_c/5 = {bound:.3e} s: the collision time \
+            && !(given <= bound)
+        {
+            return refuse(
+                "dt",
+                format!(
+                    "dt = {given:e} s is above the stability bound t_c/5 = {bound:.3e} s: the collision time \
                          t_c = π √(m_eff/k_n) = {t_c:.3e} s for {of} (m = {:.3e} kg, m_eff = m/2, k_n = {:e} N/m); \
                          give dt ≤ {bound:.3e} s, or leave dt out for dt_fraction × t_c = {:.3e} s",
-                        g.lightest_mass,
-                        self.normal_stiffness,
-                        self.dt_fraction * t_c
-                    ),
-                );
-            }
+                    g.lightest_mass,
+                    self.normal_stiffness,
+                    self.dt_fraction * t_c
+                ),
+            );
+        }
         for (key, nu) in [
             ("normal_damping", self.normal_damping),
             ("damping_ratio", self.damping_ratio * self.normal_damping),

@@ -54,7 +54,9 @@ fn likely_cause(sim: &mut Simulation, d: f64, config: &ShearConfig) -> String {
     let t_c = crate::simulation::critical_time(&mut sim.world).unwrap_or(f64::NAN);
     let fraction = t_c / dt;
     let density = sim.world.resource::<Materials>().0.first().map_or(f64::NAN, |m| m.density);
-    let inertial = config.velocity / (sim.world.resource::<super::ShearGeometry>().h0.max(d)) * d * (density / config.pressure).sqrt();
+    let inertial = config.velocity / (sim.world.resource::<super::ShearGeometry>().h0.max(d))
+        * d
+        * (density / config.pressure).sqrt();
     if fraction < 10.0 {
         format!(
             "the time step is too large for the stiffness: Δt = {dt:.3e} s is {:.3} t_c with t_c = {t_c:.3e} s (the \

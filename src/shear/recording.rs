@@ -47,9 +47,10 @@ pub fn request(config: &ShearConfig, world: &mut World, total: u64, sample_every
 pub fn validate(config: &ShearConfig) -> Result<(), ConfigError> {
     let err = |key, value: String, allowed: &str| Err(ConfigError { key, value, allowed: allowed.into() });
     if let Some(p) = &config.rrd
-        && !RRD_AVAILABLE {
-            return err("rrd", p.display().to_string(), "absent: this build has no `rerun` feature");
-        }
+        && !RRD_AVAILABLE
+    {
+        return err("rrd", p.display().to_string(), "absent: this build has no `rerun` feature");
+    }
     if config.rrd_colour.parse::<ColourBy>().is_err() {
         return err("rrd_colour", config.rrd_colour.clone(), ColourBy::ALLOWED);
     }

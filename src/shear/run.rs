@@ -81,7 +81,6 @@ pub enum RunError {
     Checkpoint(String),
 }
 
-
 pub(super) fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, RunError> {
     r.map_err(|e| RunError::Io(path.to_path_buf(), e))
 }

@@ -1,11 +1,11 @@
 //! The sample a shear run starts from when no packing file is given: the paper's
-//! preparation ([`crate::compression::generate`]: Voronoi lattice grains, elongation, spreading,
+//! preparation ([`crate::compression::generate()`]: Voronoi lattice grains, elongation, spreading,
 //! isotropic compression by four walls with μ = 0 to the confining pressure), with the
 //! shear run's grains, geometry, seed, material and pressure.
 
 use super::config::ShearConfig;
-use crate::params::Material;
 use crate::compression::{CompressParams, generate};
+use crate::params::Material;
 use crate::sample::{LooseParams, Orientation, Packing, TessellationParams, box_aspect_note};
 
 /// Generate and compress the sample described by `config`.

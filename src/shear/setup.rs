@@ -40,7 +40,6 @@ pub enum SetupError {
     Build(BuildError),
 }
 
-
 /// Which layer a grain belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Layer {
@@ -176,9 +175,8 @@ fn install_measurements(b: &mut SimulationBuilder, config: &ShearConfig, geometr
         ..MicroMeasurePlugin::default()
     });
     b.world.insert_resource(super::layers::LayerSeries { layers: config.layers, ..Default::default() });
-    b.schedule.add_systems(
-        super::layers::measure_layers.run_if(crate::measure::measure_due).in_set(MeasureSystems::Derive),
-    );
+    b.schedule
+        .add_systems(super::layers::measure_layers.run_if(crate::measure::measure_due).in_set(MeasureSystems::Derive));
     b.add_plugin(crate::experiment::SeriesPlugin::new(
         super::series::shear_series(),
         crate::experiment::SeriesCadence::Measurements,

@@ -1,7 +1,7 @@
 //! Studies: many shear runs described by one TOML file, run on one machine or as a Slurm
 //! job array, and their steady-state statistics collected into one table.
 //!
-//! * [`file`]: the study file (a base configuration, axes combined as a product, explicit
+//! * [`file`](mod@file): the study file (a base configuration, axes combined as a product, explicit
 //!   rows) and its expansion into runs, each with a directory named from its values;
 //! * [`state`]: where a run stands (not started, running or stopped, completed, failed) and
 //!   the strain it reached; the child command that starts or resumes it;

@@ -54,11 +54,12 @@ pub fn sync_contacts(
         };
         let key = pair_key(pair.id_i, pair.id_j);
         if let Some(&e) = index.0.get(&key)
-            && let Ok((_, mut cp, mut cg)) = contacts.get_mut(e) {
-                *cp = pair;
-                *cg = geometry;
-                continue;
-            }
+            && let Ok((_, mut cp, mut cg)) = contacts.get_mut(e)
+        {
+            *cp = pair;
+            *cg = geometry;
+            continue;
+        }
         let e = commands.spawn((Contact, pair, geometry, TangentialSpring(0.0), ContactForce::default())).id();
         index.0.insert(key, e);
     }

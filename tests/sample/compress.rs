@@ -1,9 +1,9 @@
 //! Compression by four walls: target pressure, wall stress = Rothenburg–Selvadurai stress,
 //! determinism, and the orientation of elongated grains.
 
+use polydem::compression::*;
 use polydem::measure::{Tensor2, coordination};
 use polydem::prelude::*;
-use polydem::compression::*;
 use polydem::sample::*;
 
 fn loose(n: usize, aspect: f64, orientation: Orientation, seed: u64) -> LooseParams {

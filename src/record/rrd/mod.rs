@@ -37,8 +37,8 @@ use rerun::{RecordingStream, RecordingStreamBuilder};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use super::frame::{Frame, FrameQuery};
 pub use super::SeriesLine;
+use super::frame::{Frame, FrameQuery};
 use super::{ColourBy, ForceFilter, RecordError, RecordStats, frame_due};
 use crate::experiment::LatestRow;
 use crate::measure::{GrainMicro, PolarDistributions};
