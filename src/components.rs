@@ -132,7 +132,8 @@ pub struct Wall {
     pub velocity: DVec2,
     /// Displacement since the wall was created, m.
     pub displacement: DVec2,
-    /// Sum of all forces on its members in the last step (contacts and body forces), N.
+    /// Sum of the contact forces on its members in the last step, N (members get no body
+    /// forces; the applied force of a free axis is not in it).
     pub force: DVec2,
 }
 

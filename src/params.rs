@@ -88,7 +88,8 @@ pub struct SimParams {
     /// the simulation is built (see [`crate::simulation::critical_time`]).
     pub dt: Option<f64>,
     /// Fraction of the collision time `t_c = π/ω` used as Δt when `dt` is `None`.
-    /// Default 1/50: model.md's starting point, restitution within 1 % (tested).
+    /// Default 1/50: restitution within 1 % (tested); the sensitivity study of
+    /// `docs/validation.md` §5 keeps it.
     pub dt_fraction: f64,
     /// Integrator.
     pub integrator: IntegratorKind,

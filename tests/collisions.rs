@@ -126,10 +126,10 @@ fn vertex_into_edge(integrator: IntegratorKind, offset: f64, steps_per_tc: f64) 
     ((e1 - e0) / e0, w)
 }
 
-/// The law is exactly conservative for a vertex into an edge (model.md), so the energy
+/// The law is exactly conservative for a vertex into an edge, so the energy
 /// error is the integrator's alone (mostly where the contact starts and ends inside a
 /// step): below 1e-3 at t_c/50 and below 1e-4 at t_c/200. A non-conservative law, such
-/// as crossed contacts with rotation, loses 1–2 % of force × path instead (model.md).
+/// as crossed contacts with rotation, loses 1–2 % of force × path instead.
 fn assert_energy_converges(offset: f64, must_spin: bool) {
     for integrator in [IntegratorKind::Gear, IntegratorKind::Verlet] {
         let (de50, w) = vertex_into_edge(integrator, offset, 50.0);

@@ -10,7 +10,7 @@
 //! # Parameters and why
 //! * Contact law and material: the paper's (k_n = 1.6e8 N/m, ν_n = 4000 s⁻¹,
 //!   k_t/k_n = ν_t/ν_n = 1/3, μ = 0.5 for the experiment), density 2500 kg/m².
-//! * Target pressure `p` = 1.6e5 N/m: `p/k_n = 1e-3` (model.md).
+//! * Target pressure `p` = 1.6e5 N/m: `p/k_n = 1e-3`, the paper's regime of small deformations.
 //! * Wall speed `v_w` = 0.5 m/s ([`super::damping`]): the terminal speed of a wall that
 //!   touches nothing. `v_w / √(k_n/ρ) = 2e-3`, so an impact at `v_w` deforms a contact by
 //!   about `v_w √(m/k_n) ≈ 2e-3 d`, comparable to the final static overlap `p d / k_n`.

@@ -16,7 +16,7 @@
 //! **contacts with walls**, whose "centroid" is meaningless for a branch vector: only the
 //! free grain's term is kept. For a packing in static equilibrium inside walls the
 //! per-grain sum equals the boundary stress `(1/V) Σ_walls x ⊗ F` exactly, which is why
-//! the wall pressure and `σ` agree (tested to < 2 % after compression; model.md asks ≈ 1 %).
+//! the wall pressure and `σ` agree (tested to < 2 % after compression, and in the biaxial test).
 //!
 //! **Which V.** The caller passes it. For a box closed by walls it is the area between the
 //! walls' inner faces (the total volume `V_T` of the void ratio), so that `σ_xx` is the

@@ -36,7 +36,7 @@ pub struct ShearConfig {
     /// Areal density of the grains ρ, kg/m².
     pub density: f64,
     /// Confining stress p, N/m (2D); the normal force on the top wall is `F_n = p·L`.
-    /// Default 1.6e5 N/m: p/k_n = 1e-3 (model.md).
+    /// Default 1.6e5 N/m: p/k_n = 1e-3, the paper's regime of small deformations.
     pub pressure: f64,
     /// Relative velocity of the walls v, m/s (top −v/2, bottom +v/2; see `top_moves_positive_x`). Paper: 0.4 (orientation
     /// study) and 0.1 (seed study).

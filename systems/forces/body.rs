@@ -1,5 +1,5 @@
 //! Body forces on free grains: gravity `m g` and background damping `−m ν_b v`, `−I ν_b ω`
-//! (one rate for force and torque; model.md explains why the printed form is not used).
+//! (one rate ν_b, s⁻¹, for force and torque).
 //! Wall members get none: a wall's external load is its applied force.
 
 use bevy_ecs::prelude::*;
