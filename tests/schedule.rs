@@ -80,4 +80,15 @@ fn replaced_broad_phase_finds_the_same_contacts_and_forces() {
     let kb = b.kinetic_energy();
     // Same contacts; only the order of summation may differ: round-off level.
     assert!((ka - kb).abs() <= 1e-9 * ka.max(f64::MIN_POSITIVE), "{ka} vs {kb}");
+    // Grain by grain: the same positions to round-off (1e-9 D after 201 steps).
+    let positions = |s: &mut Simulation| {
+        let mut v: Vec<(u32, DVec2)> =
+            s.world.query::<(&ParticleId, &Position)>().iter(&s.world).map(|(i, x)| (i.0, x.0)).collect();
+        v.sort_by_key(|r| r.0);
+        v
+    };
+    let (pa, pb) = (positions(&mut a), positions(&mut b));
+    assert_eq!(pa.len(), pb.len());
+    let worst = pa.iter().zip(&pb).map(|(x, y)| (x.1 - y.1).length()).fold(0.0, f64::max);
+    assert!(worst <= 1e-9 * D, "largest position difference {worst} m");
 }

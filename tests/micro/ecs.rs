@@ -31,7 +31,11 @@ fn micro_fabric_trace_is_twice_the_contacts_per_grain_without_walls() {
         assert!((m.fabric.tensor.trace() - expect).abs() < 1e-12 * expect, "{} vs {expect}", m.fabric.tensor.trace());
         assert!((m.fabric.coordination - expect).abs() < 1e-12 * expect);
         assert!((m.fabric.normalised.trace() - 1.0).abs() < 1e-12);
-        assert!((0.0..180.0).contains(&m.theta_fabric));
+        // θ_F is the major axis of the mean fabric: ½ atan2(2 F_xy, F_xx − F_yy), in [0°, 180°).
+        let f = m.fabric.tensor;
+        let theta = (0.5 * (2.0 * f.xy).atan2(f.xx - f.yy)).to_degrees().rem_euclid(180.0);
+        let gap = (m.theta_fabric - theta).rem_euclid(180.0);
+        assert!(gap.min(180.0 - gap) < 1e-9, "θ_F {} vs {theta}", m.theta_fabric);
         // Branch vectors are image-corrected: |l| stays below a grain's size even across the
         // seam (a wrong shift would add a cell width, 7 mm, here).
         let mean_l2 = m.fabric_raw.trace() / m.fabric.coordination;
