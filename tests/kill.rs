@@ -164,3 +164,29 @@ fn resume_refuses_a_directory_without_a_checkpoint() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("no checkpoint") && !err.contains("panicked"), "{err}");
 }
+
+/// `generate` honours the same signals: SIGTERM during the compression ends it at its next
+/// check with exit code 3, the message naming the signal, and no packing file written.
+#[test]
+fn sigterm_stops_generate_cleanly_without_writing() {
+    let dir = tmp("generate");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("packing.json");
+    let child = Command::new(env!("CARGO_BIN_EXE_polydem"))
+        .args(["generate", "--particles", "1500", "--threads", "1", "--quiet", "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The loose sample takes well under a second; the compression of 1500 grains minutes.
+    std::thread::sleep(Duration::from_millis(1500));
+    signal(&child, libc::SIGTERM);
+    let started = Instant::now();
+    let output = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(3), "{err}");
+    assert!(err.contains("stopped by SIGTERM"), "{err}");
+    assert!(started.elapsed() < Duration::from_secs(20), "acted on within a check");
+    assert!(!out.exists(), "no packing written");
+}

@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::{number_above, number_in};
-use crate::compression::{CompressParams, StopCriterion, generate};
+use crate::compression::{CompressError, CompressParams, StopCriterion, generate};
 use crate::params::Material;
 use crate::sample::loose::{LooseParams, box_aspect_note};
 use crate::sample::tessellation::TessellationParams;
@@ -111,11 +111,15 @@ pub fn run(a: &GenerateArgs) -> ExitCode {
         progress: !a.quiet,
         ..CompressParams::default()
     };
+    // SIGINT, SIGTERM, SIGHUP stop the compression at its next check, nothing written (exit 3).
+    crate::shear::run::install_interrupt_handler();
     let g = match generate(&lp, &cp) {
         Ok(g) => g,
         Err(e) => {
             eprintln!("error: {e}");
-            return ExitCode::from(1);
+            let interrupted =
+                matches!(e, crate::compression::GenerateError::Compress(CompressError::Interrupted { .. }));
+            return ExitCode::from(if interrupted { crate::signals::EXIT_INTERRUPTED } else { 1 });
         }
     };
     if let Err(e) = g.packing.write(&a.out) {
