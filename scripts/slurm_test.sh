@@ -104,9 +104,9 @@ cat > "$WORK/tiny.toml" <<TOML
 out = "out"
 [base]
 velocity = 1.6
-strain = 0.3
-steady_from = 0.1
-every = 20
+strain = 6.0
+steady_from = 2.0
+every = 200
 settle_steps = 2000
 threads = 1
 checkpoint_every = 0
@@ -128,13 +128,18 @@ echo "slurm_test: submitted job array $JOB" >&2
 # Cut task 0 while it shears: SIGTERM to the batch step (polydem study task, exec'd).
 RUN0=$("$POLYDEM" study list "$WORK/tiny.toml" | awk -F'\t' '$1 == 0 { print $2 }')
 for i in $(seq 1 1200); do
-  [ -f "$RUN0/series.csv" ] && [ "$(wc -l < "$RUN0/series.csv")" -ge 5 ] && break
+  [ -f "$RUN0/series.csv" ] && [ "$(wc -l < "$RUN0/series.csv")" -ge 20 ] && break
   sleep 0.1
 done
 [ -f "$RUN0/series.csv" ] || fail "task 0 never started shearing"
 # scancel retries while the task is being requeued and may then report "Job can not be
 # altered now" (the signal was delivered): the log of task 0 below is what counts.
-scancel --batch --signal=TERM "${JOB}_0" 2>/dev/null || true
+# A task that has just started can refuse the signal ("Job can not be altered now"): retry
+# for a few seconds (the run lasts several).
+for i in $(seq 1 20); do
+  scancel --batch --signal=TERM "${JOB}_0" 2>/dev/null && break
+  sleep 0.25
+done
 echo "slurm_test: SIGTERM sent to task ${JOB}_0 at γ $(tail -n1 "$RUN0/series.csv" | cut -d, -f3)" >&2
 
 # Wait for the whole array, at most 10 minutes (a requeued task is eligible again after

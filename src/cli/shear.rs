@@ -82,6 +82,10 @@ pub struct ShearArgs {
     /// Background damping ν_b, s⁻¹ [default 12, the paper's].
     #[arg(long)]
     pub background_damping: Option<f64>,
+    /// Keep the energy balance and write OUT/energy.csv at every sample (the run takes the
+    /// reference pipeline, several times slower).
+    #[arg(long)]
+    pub energy: bool,
     /// Wall-clock minutes between checkpoints (OUT/checkpoint.cbor), fractions allowed;
     /// 0 = only at the end [default 10].
     #[arg(long, value_name = "MIN")]
@@ -147,6 +151,9 @@ pub fn resolve_onto(mut cfg: ShearConfig, args: &ShearArgs) -> Result<ShearConfi
     }
     if let Some(i) = args.integrator {
         cfg.integrator = i;
+    }
+    if args.energy {
+        cfg.energy = true;
     }
     if args.no_settle_lateral {
         cfg.settle_lateral = false;

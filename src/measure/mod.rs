@@ -1,6 +1,7 @@
 //! Measurements: pure functions on tensors, histograms and profiles, and the systems that
 //! apply them to the world every N steps, writing resources (never doing I/O).
 //!
+//! * [`energy`]: the energy balance (wall work, stored and dissipated energy, residual);
 //! * [`stress`]: the Rothenburg–Selvadurai stress tensor `σ_ij = (1/V) Σ_c l_i f_j`, N/m
 //!   (compression positive); [`contacts`]: contact counts and coordination;
 //! * micro-mechanics: [`tensor2`] (2×2 tensors, principal directions in degrees),
@@ -12,6 +13,7 @@
 
 pub mod anisotropy;
 pub mod contacts;
+pub mod energy;
 pub mod fabric;
 pub mod histogram;
 pub mod inertia;

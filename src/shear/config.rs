@@ -105,6 +105,11 @@ pub struct ShearConfig {
     /// Wall-clock minutes between checkpoints (`checkpoint.cbor`; fractions allowed; 0: only
     /// at the end of the run). The results do not depend on it.
     pub checkpoint_every: f64,
+    /// Keep the energy balance ([`crate::measure::energy`]) and write it to `energy.csv` at
+    /// every sample. It is accounted in every step, so the run takes the reference pipeline
+    /// (several times slower; the same physics to round-off). A resumed run starts a new
+    /// ledger and rewrites the file.
+    pub energy: bool,
     // Recordings (see `crate::record`).
     /// Write a Rerun recording of the shear phase to this `.rrd` file.
     pub rrd: Option<PathBuf>,
@@ -158,6 +163,7 @@ impl Default for ShearConfig {
             profile_increment: 1.0,
             packing: None,
             checkpoint_every: 10.0,
+            energy: false,
             rrd: None,
             rrd_every: 0,
             rrd_colour: "rotation".into(),
@@ -184,7 +190,7 @@ fn check(ok: bool, key: &'static str, value: impl ToString, allowed: impl Into<S
 }
 
 /// Every key of the TOML file (the fields of [`ShearConfig`], in order).
-pub const KEYS: [&str; 40] = [
+pub const KEYS: [&str; 41] = [
     "particles",
     "width",
     "height",
@@ -220,6 +226,7 @@ pub const KEYS: [&str; 40] = [
     "profile_increment",
     "packing",
     "checkpoint_every",
+    "energy",
     "rrd",
     "rrd_every",
     "rrd_colour",
@@ -277,7 +284,7 @@ fn expected_type(key: &str) -> &'static str {
         "integrator" => "\"gear\" or \"verlet\"",
         "orientation" | "rrd_colour" | "rrd_forces" => "a string",
         "packing" | "rrd" | "vtk" => "a string (a path)",
-        "settle_lateral" | "top_moves_positive_x" => "true or false",
+        "settle_lateral" | "top_moves_positive_x" | "energy" => "true or false",
         _ => "a number",
     }
 }

@@ -32,7 +32,8 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::experiment::{Advance, CsvWriter, Ending as StageEnding, LatestRow, Stage as Runner};
+use crate::experiment::{Advance, Column, ColumnKind, CsvWriter, Ending as StageEnding, LatestRow, Stage as Runner};
+use crate::measure::energy::{ENERGY_COLUMNS, EnergyLedger};
 
 use super::checkpoint::{FILE_NAME, RunRecord, ShearCheckpoint, Stage};
 use super::config::ShearConfig;
@@ -152,6 +153,7 @@ pub struct ShearRun {
     pub(super) sample: (f64, f64),
     pub(super) series: Option<CsvWriter>,
     pub(super) layers: Option<LayersWriter>,
+    energy: Option<CsvWriter>,
     session: Instant,
     last_checkpoint: Instant,
     failure: Option<String>,
@@ -193,6 +195,7 @@ impl ShearRun {
             sample,
             series: None,
             layers: None,
+            energy: None,
             session: Instant::now(),
             last_checkpoint: Instant::now(),
             failure: None,
@@ -364,6 +367,12 @@ impl ShearRun {
             io(&layers_path, layers.push(*step, *strain, ls))?;
         }
         (self.series, self.layers) = (Some(series), Some(layers));
+        if self.config.energy {
+            let path = self.out.join("energy.csv");
+            let mut columns = columns()[..3].to_vec();
+            columns.extend(ENERGY_COLUMNS.iter().map(|c| Column::new(c, "J per metre of depth", ColumnKind::Value)));
+            self.energy = Some(io(&path, CsvWriter::create(&path, &columns))?);
+        }
         Ok(())
     }
 
@@ -426,6 +435,12 @@ impl ShearRun {
             io(&layers_path, layers.push(s.step, s.strain, &ls))?;
         }
         self.record.samples.push(r);
+        if let (Some(csv), Some(ledger)) = (self.energy.as_mut(), w.get_resource::<EnergyLedger>()) {
+            let mut row = vec![s.step as f64, s.time, s.strain];
+            row.extend(ledger.row());
+            let path = self.out.join("energy.csv");
+            io(&path, csv.push(&row))?;
+        }
         self.record.layers.push((s.step, s.strain, ls));
         if self.record.initial_polar.is_none() {
             self.record.initial_polar = Some(self.cell.sim.world.resource::<PolarDistributions>().clone());

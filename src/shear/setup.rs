@@ -182,6 +182,9 @@ fn install_measurements(b: &mut SimulationBuilder, config: &ShearConfig, geometr
         crate::experiment::SeriesCadence::Measurements,
     ));
     b.add_plugin(crate::record::RecordPlugin);
+    if config.energy {
+        b.add_plugin(crate::measure::energy::EnergyPlugin);
+    }
 }
 
 /// Rebuild a shear cell from a saved `state` (see [`crate::state`]): `top` and `bottom` are the

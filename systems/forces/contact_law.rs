@@ -28,6 +28,22 @@ pub fn pair_material(materials: &Materials, t: &GrainTable, i: usize, j: usize) 
     if a == b { materials.get(a) } else { Material::combine(&materials.get(a), &materials.get(b)) }
 }
 
+/// Normal and tangential relative velocity (m/s) at the contact point, and the effective
+/// mass (kg), of the contact `p` with geometry `g` (see the module documentation).
+#[inline]
+pub fn contact_kinematics(t: &GrainTable, p: &ContactPair, g: &ContactGeometry) -> (f64, f64, f64) {
+    let (i, j) = (p.slot_i as usize, p.slot_j as usize);
+    let xi_pos = t.position[i];
+    let xj_pos = t.position[j] + p.shift;
+    let vi = point_velocity(t.velocity[i], t.angular_velocity[i], g.point - xi_pos);
+    let vj = point_velocity(t.velocity[j], t.angular_velocity[j], g.point - xj_pos);
+    let vc = vj - vi;
+    let n = g.normal;
+    let tan = DVec2::new(n.y, -n.x);
+    let m_eff = 1.0 / (1.0 / t.mass[i] + 1.0 / t.mass[j]);
+    (vc.dot(n), vc.dot(tan), m_eff)
+}
+
 /// Evaluate the contact law for every contact.
 pub fn contact_forces(
     clock: Res<Clock>,
@@ -39,17 +55,9 @@ pub fn contact_forces(
     let t = &*table;
     let dt = clock.dt;
     for (p, g, mut xi, mut out) in &mut contacts {
-        let (i, j) = (p.slot_i as usize, p.slot_j as usize);
-        let xi_pos = t.position[i];
-        let xj_pos = t.position[j] + p.shift;
-        let vi = point_velocity(t.velocity[i], t.angular_velocity[i], g.point - xi_pos);
-        let vj = point_velocity(t.velocity[j], t.angular_velocity[j], g.point - xj_pos);
-        let vc = vj - vi;
-        let n = g.normal;
-        let tan = DVec2::new(n.y, -n.x);
-        let (vn, vt) = (vc.dot(n), vc.dot(tan));
-        let m = pair_material(&materials, t, i, j);
-        let m_eff = 1.0 / (1.0 / t.mass[i] + 1.0 / t.mass[j]);
+        let (vn, vt, m_eff) = contact_kinematics(t, p, g);
+        let (n, tan) = (g.normal, DVec2::new(g.normal.y, -g.normal.x));
+        let m = pair_material(&materials, t, p.slot_i as usize, p.slot_j as usize);
         let fn_el = law.normal.normal_force(g, &m);
         let (dn, dtan) = law.damping.damping_force(vn, vt, m_eff, &m);
         let (tangential, sliding) = law.tangential.tangential_force(&mut xi.0, vt, dt, fn_el, dtan, &m);

@@ -1,0 +1,189 @@
+//! The energy balance of a run: the work the walls do on the grains against what the grains
+//! store (kinetic and elastic energy) and what the contact law and the background damping
+//! dissipate, accumulated every step ([`EnergyLedger`], [`EnergyPlugin`]).
+//!
+//! Per step (Δt) the ledger adds, all in J per metre of depth:
+//! * **wall work** `−Σ_walls F_w · v_w Δt`, `F_w` the grains' force on the wall's members;
+//! * **normal dashpot** `Σ_c m_eff ν_n v_n² Δt` (the viscous part of the normal force times
+//!   the normal relative velocity, with the opposite sign);
+//! * **tangential dashpot** `−Σ_c f_t,visc v_t Δt` over the contacts that stick;
+//! * **sliding** `−Σ_c f_t v_t Δt` over the contacts at the Coulomb limit (their whole
+//!   tangential force does work against the slip);
+//! * **background damping** `Σ_p ν_b (m v² + I ω²) Δt` over the free grains;
+//! * **contact work** `Σ_c (f_n v_n + f_t v_t) Δt`, the work of all contact forces on the
+//!   relative motion at the contact points.
+//!
+//! At every measurement ([`measure_energy`]) it takes the kinetic energy of the free grains
+//! and the elastic energy `Σ_c ½ k_n δ²` (δ = a/|S|, the area law's deformation) and
+//! `Σ_c ½ k_t ξ²`. The **residual** `W_walls − ΔE_kin − ΔE_el − D` (D the four dissipations,
+//! Δ since the first measurement) is what the books do not close: the integrator's error, the
+//! energy released when a sliding contact's spring is reset, and the non-conservative part of
+//! the overlap-area law (the point of application moves with the overlap, so the normal force
+//! is not the gradient of `½ k_n δ²` in general). The **contact residual**
+//! `−W_contacts − ΔE_el − D_contacts` isolates the contact law's part.
+//!
+//! The ledger runs in every step, so a simulation with it runs the reference pipeline
+//! ([`crate::engine`]).
+
+use bevy_ecs::prelude::*;
+
+use crate::prelude::*;
+use crate::simulation::{Plugin, SimulationBuilder};
+use crate::systems::forces::contact_law::{contact_kinematics, pair_material};
+
+/// Cumulative energies of a run, J (per metre of depth), and the latest stored energies.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergyLedger {
+    /// Work of the walls on the grains.
+    pub wall_work: f64,
+    /// Dissipated by the normal dashpots.
+    pub normal_dashpot: f64,
+    /// Dissipated by the tangential dashpots (sticking contacts).
+    pub tangential_dashpot: f64,
+    /// Dissipated by Coulomb sliding.
+    pub sliding: f64,
+    /// Dissipated by the background damping.
+    pub background: f64,
+    /// Work of the contact forces on the relative motion at the contact points.
+    pub contact_work: f64,
+    /// Kinetic energy of the free grains at the latest measurement.
+    pub kinetic: f64,
+    /// `Σ ½ k_n δ²` at the latest measurement.
+    pub elastic_normal: f64,
+    /// `Σ ½ k_t ξ²` at the latest measurement.
+    pub elastic_tangential: f64,
+    /// Kinetic and elastic energy at the first measurement (the origin of the balance).
+    pub start: Option<(f64, f64)>,
+}
+
+impl EnergyLedger {
+    /// Total dissipation of the contacts (dashpots and sliding).
+    pub fn contact_dissipation(&self) -> f64 {
+        self.normal_dashpot + self.tangential_dashpot + self.sliding
+    }
+
+    /// Stored elastic energy at the latest measurement.
+    pub fn elastic(&self) -> f64 {
+        self.elastic_normal + self.elastic_tangential
+    }
+
+    /// `W_walls − ΔE_kin − ΔE_el − D` since the first measurement (module documentation).
+    pub fn residual(&self) -> f64 {
+        let (k0, e0) = self.start.unwrap_or((self.kinetic, self.elastic()));
+        self.wall_work - (self.kinetic - k0) - (self.elastic() - e0) - self.contact_dissipation() - self.background
+    }
+
+    /// `−W_contacts − ΔE_el − D_contacts` since the first measurement.
+    pub fn contact_residual(&self) -> f64 {
+        let e0 = self.start.map_or(self.elastic(), |s| s.1);
+        -self.contact_work - (self.elastic() - e0) - self.contact_dissipation()
+    }
+}
+
+/// Add this step's work and dissipation to the ledger (in `ForceSystems::Post`, after the
+/// contact law and the wall sums).
+#[allow(clippy::too_many_arguments)]
+pub fn account_energy(
+    clock: Res<Clock>,
+    params: Res<SimParams>,
+    table: Res<GrainTable>,
+    materials: Res<Materials>,
+    law: Res<ContactLaw>,
+    contacts: Query<(&ContactPair, &ContactGeometry, &ContactForce)>,
+    walls: Query<&Wall>,
+    grains: Query<(&Velocity, &AngularVelocity, &Mass, &MomentOfInertia), Without<WallMember>>,
+    mut ledger: ResMut<EnergyLedger>,
+) {
+    let dt = clock.dt;
+    let wall_power: f64 = walls.iter().map(|w| -w.force.dot(w.velocity)).sum();
+    let (mut normal, mut tangential, mut sliding, mut work) = (0.0, 0.0, 0.0, 0.0);
+    for (p, g, f) in &contacts {
+        let (vn, vt, m_eff) = contact_kinematics(&table, p, g);
+        let m = pair_material(&materials, &table, p.slot_i as usize, p.slot_j as usize);
+        let (dn, dtan) = law.damping.damping_force(vn, vt, m_eff, &m);
+        normal -= dn * vn;
+        if f.sliding {
+            sliding -= f.tangential * vt;
+        } else {
+            tangential -= dtan * vt;
+        }
+        work += f.normal * vn + f.tangential * vt;
+    }
+    let nb = params.background_damping;
+    let background: f64 = grains.iter().map(|(v, w, m, i)| nb * (m.0 * v.0.length_squared() + i.0 * w.0 * w.0)).sum();
+    ledger.wall_work += wall_power * dt;
+    ledger.normal_dashpot += normal * dt;
+    ledger.tangential_dashpot += tangential * dt;
+    ledger.sliding += sliding * dt;
+    ledger.background += background * dt;
+    ledger.contact_work += work * dt;
+}
+
+/// Take the kinetic and elastic energies (under [`crate::measure::measure_due`]).
+pub fn measure_energy(
+    table: Res<GrainTable>,
+    materials: Res<Materials>,
+    contacts: Query<(&ContactPair, &ContactGeometry, &TangentialSpring)>,
+    grains: Query<(&Velocity, &AngularVelocity, &Mass, &MomentOfInertia), Without<WallMember>>,
+    mut ledger: ResMut<EnergyLedger>,
+) {
+    let (mut en, mut et) = (0.0, 0.0);
+    for (p, g, xi) in &contacts {
+        let m = pair_material(&materials, &table, p.slot_i as usize, p.slot_j as usize);
+        en += 0.5 * m.normal_stiffness * g.depth * g.depth;
+        et += 0.5 * m.tangential_stiffness * xi.0 * xi.0;
+    }
+    let kinetic: f64 =
+        grains.iter().map(|(v, w, m, i)| 0.5 * m.0 * v.0.length_squared() + 0.5 * i.0 * w.0 * w.0).sum();
+    (ledger.kinetic, ledger.elastic_normal, ledger.elastic_tangential) = (kinetic, en, et);
+    if ledger.start.is_none() {
+        ledger.start = Some((kinetic, en + et));
+    }
+}
+
+/// The energy ledger of a simulation: [`account_energy`] every step, [`measure_energy`] at
+/// the measurements.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct EnergyPlugin;
+
+impl Plugin for EnergyPlugin {
+    fn build(&self, b: &mut SimulationBuilder) {
+        b.world.init_resource::<EnergyLedger>();
+        b.schedule.add_systems(account_energy.in_set(ForceSystems::Post));
+        b.schedule.add_systems(measure_energy.run_if(crate::measure::measure_due).in_set(MeasureSystems::Compute));
+    }
+}
+
+/// The columns of `energy.csv` after `step`, `time` and `strain` (J per metre of depth).
+pub const ENERGY_COLUMNS: [&str; 11] = [
+    "wall_work",
+    "kinetic",
+    "elastic_normal",
+    "elastic_tangential",
+    "normal_dashpot",
+    "tangential_dashpot",
+    "sliding",
+    "background",
+    "contact_work",
+    "residual",
+    "contact_residual",
+];
+
+impl EnergyLedger {
+    /// The values of [`ENERGY_COLUMNS`], in order.
+    pub fn row(&self) -> [f64; 11] {
+        [
+            self.wall_work,
+            self.kinetic,
+            self.elastic_normal,
+            self.elastic_tangential,
+            self.normal_dashpot,
+            self.tangential_dashpot,
+            self.sliding,
+            self.background,
+            self.contact_work,
+            self.residual(),
+            self.contact_residual(),
+        ]
+    }
+}
