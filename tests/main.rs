@@ -10,6 +10,7 @@ mod cli;
 mod collisions;
 mod conservation;
 mod determinism;
+mod energy;
 mod engine;
 mod friction;
 mod fuzz_geometry;

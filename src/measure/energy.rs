@@ -14,8 +14,11 @@
 //!   relative motion at the contact points.
 //!
 //! At every measurement ([`measure_energy`]) it takes the kinetic energy of the free grains
-//! and the elastic energy `Σ_c ½ k_n δ²` (δ = a/|S|, the area law's deformation) and
-//! `Σ_c ½ k_t ξ²`. The **residual** `W_walls − ΔE_kin − ΔE_el − D` (D the four dissipations,
+//! and the elastic energy `Σ_c ½ k_n δ h + ½ k_t ξ²`, with `δ = a/|S|` the area law's
+//! deformation and `h` the overlap's extent along the normal: `½ k_n δ h = ½ f_el h` is the
+//! work `∫ k_n δ dh` of an approach along the normal whenever δ grows in proportion to h (a
+//! vertex into an edge: δ = h/2; two parallel edges: δ = h), the shapes of the paper's
+//! contacts. The **residual** `W_walls − ΔE_kin − ΔE_el − D` (D the four dissipations,
 //! Δ since the first measurement) is what the books do not close: the integrator's error, the
 //! energy released when a sliding contact's spring is reset, and the non-conservative part of
 //! the overlap-area law (the point of application moves with the overlap, so the normal force
@@ -119,26 +122,45 @@ pub fn account_energy(
     ledger.contact_work += work * dt;
 }
 
-/// Take the kinetic and elastic energies (under [`crate::measure::measure_due`]).
-pub fn measure_energy(
-    table: Res<GrainTable>,
-    materials: Res<Materials>,
-    contacts: Query<(&ContactPair, &ContactGeometry, &TangentialSpring)>,
-    grains: Query<(&Velocity, &AngularVelocity, &Mass, &MomentOfInertia), Without<WallMember>>,
-    mut ledger: ResMut<EnergyLedger>,
-) {
+/// Kinetic energy of the free grains and the elastic energies `Σ_c ½ k_n δ h` and
+/// `Σ_c ½ k_t ξ²` of the world now, J (see the module documentation).
+pub fn stored_energies(world: &mut World) -> (f64, f64, f64) {
+    let materials = world.resource::<Materials>().clone();
+    let mut q = world.query::<(&ContactPair, &ContactGeometry, &TangentialSpring)>();
     let (mut en, mut et) = (0.0, 0.0);
-    for (p, g, xi) in &contacts {
-        let m = pair_material(&materials, &table, p.slot_i as usize, p.slot_j as usize);
-        en += 0.5 * m.normal_stiffness * g.depth * g.depth;
+    let table = world.resource::<GrainTable>();
+    for (p, g, xi) in q.iter(world) {
+        let m = pair_material(&materials, table, p.slot_i as usize, p.slot_j as usize);
+        en += 0.5 * m.normal_stiffness * g.depth * g.penetration;
         et += 0.5 * m.tangential_stiffness * xi.0 * xi.0;
     }
-    let kinetic: f64 =
-        grains.iter().map(|(v, w, m, i)| 0.5 * m.0 * v.0.length_squared() + 0.5 * i.0 * w.0 * w.0).sum();
+    let mut grains =
+        world.query_filtered::<(&Velocity, &AngularVelocity, &Mass, &MomentOfInertia), Without<WallMember>>();
+    let kinetic = grains.iter(world).map(|(v, w, m, i)| 0.5 * m.0 * v.0.length_squared() + 0.5 * i.0 * w.0 * w.0).sum();
+    (kinetic, en, et)
+}
+
+/// Take the kinetic and elastic energies (under [`crate::measure::measure_due`]).
+pub fn measure_energy(world: &mut World) {
+    let (kinetic, en, et) = stored_energies(world);
+    let mut ledger = world.resource_mut::<EnergyLedger>();
     (ledger.kinetic, ledger.elastic_normal, ledger.elastic_tangential) = (kinetic, en, et);
     if ledger.start.is_none() {
         ledger.start = Some((kinetic, en + et));
     }
+}
+
+/// Start the balance now: every sum to zero, the stored energies of the world now as its
+/// origin (between `run` calls, components exact).
+pub fn restart(world: &mut World) {
+    let (kinetic, en, et) = stored_energies(world);
+    world.insert_resource(EnergyLedger {
+        kinetic,
+        elastic_normal: en,
+        elastic_tangential: et,
+        start: Some((kinetic, en + et)),
+        ..EnergyLedger::default()
+    });
 }
 
 /// The energy ledger of a simulation: [`account_energy`] every step, [`measure_energy`] at

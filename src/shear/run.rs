@@ -388,6 +388,11 @@ impl ShearRun {
             }
         }
         self.open_files()?;
+        if self.config.energy {
+            // The balance covers the shear phase of this session (the settle's period servo
+            // rescales positions; a resumed run starts a new ledger).
+            crate::measure::energy::restart(&mut self.cell.sim.world);
+        }
         let mut stage = self.stage("shear", every, total, steps, grains);
         let shear_start = Instant::now();
         let time_before = self.record.shear_time;
