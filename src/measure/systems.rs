@@ -326,7 +326,9 @@ pub fn measure_rotation_profile(
 /// the user or another measurement plugin) is kept.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MicroMeasurePlugin {
-    /// Measurement interval, steps.
+    /// Measurement interval, steps: inserted as the shared [`MeasureEvery`] when no plugin
+    /// inserted one before (the measurements of a simulation share one interval, which an
+    /// experiment may change between stages; the shear cell sets it itself and passes 0).
     pub every: u64,
     /// Bins of the branch-vector distribution over 360° (default 36: 10°).
     pub branch_bins: usize,
