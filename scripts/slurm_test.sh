@@ -104,8 +104,8 @@ cat > "$WORK/tiny.toml" <<TOML
 out = "out"
 [base]
 velocity = 1.6
-strain = 6.0
-steady_from = 2.0
+strain = 20.0
+steady_from = 5.0
 every = 200
 settle_steps = 2000
 threads = 1
@@ -134,8 +134,9 @@ done
 [ -f "$RUN0/series.csv" ] || fail "task 0 never started shearing"
 # scancel retries while the task is being requeued and may then report "Job can not be
 # altered now" (the signal was delivered): the log of task 0 below is what counts.
-# A task that has just started can refuse the signal ("Job can not be altered now"): retry
-# for a few seconds (the run lasts several).
+# A task that has just started refuses the signal for about 10 s ("Job can not be altered
+# now"; scancel retries by itself about every 11 s): the runs last longer than that (γ = 20,
+# about 30 s each), and the call is retried here too.
 for i in $(seq 1 20); do
   scancel --batch --signal=TERM "${JOB}_0" 2>/dev/null && break
   sleep 0.25
