@@ -232,3 +232,36 @@ fn the_blow_up_guard_stops_names_the_grain_and_keeps_the_last_good_checkpoint() 
     let summary = summary_less_wall_time(&dir);
     assert_eq!(summary["ending"], "failed");
 }
+
+/// A long run resumes bit for bit too: a narrow cell (100 grains, 10 × 10 d, μ = 0.3, the
+/// Slurm test's) sheared to γ = 8, where the walls pass the grains by several periods, so
+/// contacts join grains whose image counts differ by 3 or more. The run made to γ = 3 and
+/// extended to 8 equals the straight one. (The engine used to add the shift of a list's build
+/// and the image difference as floats, not exact there: the extended run, its list built at
+/// γ = 3, diverged from the straight one at γ ≈ 6.8. This test failed then.)
+#[test]
+fn a_long_run_with_walls_several_periods_on_resumes_bit_for_bit() {
+    use polydem::compression::{CompressParams, generate};
+    use polydem::sample::{LooseParams, Orientation, TessellationParams};
+    // The packing of `polydem generate --particles 100 --width 10 --height 10 --seed 1`.
+    let tessellation =
+        TessellationParams { n_grains: 100, width_d: 10.0, height_d: 10.0, seed: 1, ..Default::default() };
+    let lp = LooseParams { tessellation, aspect: 1.0, orientation: Orientation::Iso, spread: None };
+    let packing = generate(&lp, &CompressParams { threads: 1, ..CompressParams::default() }).unwrap().packing;
+    let long =
+        ShearConfig { strain: 8.0, every: 200, steady_from: 2.0, profile_increment: 1.0, friction: 0.3, ..config(8.0) };
+    let straight = tmp("long-straight");
+    let o = run_shear(&long, &packing, &straight, false).unwrap();
+    assert_eq!(o.ending, Ending::Completed);
+    // The same run made to γ = 3, then extended to 8 (the list is built anew at γ = 3).
+    let dir = tmp("long-resumed");
+    let first = run_shear(&ShearConfig { strain: 3.0, ..long.clone() }, &packing, &dir, false).unwrap();
+    assert_eq!(first.ending, Ending::Completed);
+    let options = ResumeOptions { strain: Some(8.0), ..ResumeOptions::default() };
+    let o = ShearRun::resume(&dir, &options, false).unwrap().execute(&|_| false).unwrap();
+    assert_eq!(o.ending, Ending::Completed);
+    for f in ["series.csv", "layers.csv", "packing_end.json"] {
+        let (x, y) = (std::fs::read(straight.join(f)).unwrap(), std::fs::read(dir.join(f)).unwrap());
+        assert!(x == y, "{f} differs between the straight and the extended run");
+    }
+}

@@ -332,7 +332,7 @@ impl Engine {
                 }
                 k += 1;
             }
-            let mut p = Pair::new(l.i, l.j, l.shift0, l.key);
+            let mut p = Pair::new(l.i, l.j, l.periods0, l.key);
             if k < old.len() && old[k].key == l.key {
                 let o = &old[k];
                 (p.active, p.xi, p.entity, p.geometry, p.force) = (o.active, o.xi, o.entity, o.geometry, o.force);

@@ -5,8 +5,11 @@
 //!
 //! Pairs are stored with the smaller [`ParticleId`](crate::components::ParticleId) first and
 //! sorted by `(id_i, id_j)`; each keeps the periodic shift of its build in the unwrapped
-//! frame (`shift₀`), so the shift in the wrapped frame of any later step is
-//! `shift₀ + (n_j − n_i) L` with the grains' image counts `n`. Grains whose radius exceeds
+//! frame as a whole number of periods (`k₀`), so the shift in the wrapped frame of any later
+//! step is `(k₀ + n_j − n_i) L` with the grains' image counts `n` — one product of an integer
+//! and L, the very bits of the minimum-image shift `−L round(Δx/L)` a list built at that step
+//! would give (a sum `s₀ + (n_j − n_i) L` of floats is not exact once the image counts differ
+//! by 3 or more, and then a result depended on when the list was last built). Grains whose radius exceeds
 //! [`LARGE_RADIUS_FACTOR`] median radii (walls made of one long rectangle) are paired with
 //! every grain by a direct test; pairs of two wall members are left out (rigid walls do not
 //! act on each other).
@@ -25,8 +28,8 @@ pub struct ListedPair {
     pub i: u32,
     /// Slot of the other grain.
     pub j: u32,
-    /// Periodic shift of `j` in the unwrapped frame, m (x only).
-    pub shift0: f64,
+    /// Periodic shift of `j` in the unwrapped frame, in periods (x only).
+    pub periods0: i64,
     /// `(id_i << 32) | id_j`.
     pub key: u64,
 }
@@ -88,16 +91,11 @@ pub fn build_list(
         }
         // Smaller id first; the shift always moves the second grain.
         let (i, j, s) = if ids[a] < ids[b] { (a, b, shift) } else { (b, a, -shift) };
-        let images = match periodic {
-            Some(p) => (bodies[j].image - bodies[i].image) as f64 * p.width,
-            None => 0.0,
+        let periods0 = match periodic {
+            Some(p) => (s / p.width).round() as i64 - (bodies[j].image - bodies[i].image) as i64,
+            None => 0,
         };
-        out.push(ListedPair {
-            i: i as u32,
-            j: j as u32,
-            shift0: s - images,
-            key: ((ids[i] as u64) << 32) | ids[j] as u64,
-        });
+        out.push(ListedPair { i: i as u32, j: j as u32, periods0, key: ((ids[i] as u64) << 32) | ids[j] as u64 });
     };
     scratch.large.clear();
     let mut r_max: f64 = 0.0;

@@ -25,8 +25,8 @@ pub struct Pair {
     pub i: u32,
     /// Slot of the other grain (the force acts on it).
     pub j: u32,
-    /// Periodic shift of `j` in the unwrapped frame, m.
-    pub shift0: f64,
+    /// Periodic shift of `j` in the unwrapped frame, in periods ([`super::neighbours`]).
+    pub periods0: i64,
     /// `(id_i << 32) | id_j`.
     pub key: u64,
     /// Index of the pair's material in the engine's pair-material table.
@@ -75,11 +75,11 @@ pub struct PairForce {
 
 impl Pair {
     /// A pair without contact.
-    pub fn new(i: u32, j: u32, shift0: f64, key: u64) -> Self {
+    pub fn new(i: u32, j: u32, periods0: i64, key: u64) -> Self {
         Self {
             i,
             j,
-            shift0,
+            periods0,
             key,
             material: 0,
             m_eff: 0.0,
@@ -141,9 +141,9 @@ fn point_velocity(v: DVec2, w: f64, l: DVec2) -> DVec2 {
 #[inline]
 pub fn current_shift(p: &Pair, bodies: &[Body], period: f64) -> f64 {
     if period == 0.0 {
-        p.shift0
+        0.0
     } else {
-        p.shift0 + (bodies[p.j as usize].image - bodies[p.i as usize].image) as f64 * period
+        (p.periods0 + (bodies[p.j as usize].image - bodies[p.i as usize].image) as i64) as f64 * period
     }
 }
 
