@@ -25,7 +25,7 @@ pub struct Pair {
     pub i: u32,
     /// Slot of the other grain (the force acts on it).
     pub j: u32,
-    /// Periodic shift of `j` in the unwrapped frame, in periods ([`super::neighbours`]).
+    /// Periodic shift of `j` in the unwrapped frame, in periods (the neighbour list's k₀).
     pub periods0: i64,
     /// `(id_i << 32) | id_j`.
     pub key: u64,
