@@ -20,7 +20,8 @@ a figure with nothing to draw is not written.
   OUT/deviators.*     Fig 9   (F_yy − F_xx)/C_m (a), (I_yy − I_xx)/tr I (b), (J_yy − J_xx)/tr J (c)
   OUT/quotients.*     Fig 10  major/minor principal value of F (a) and of I (b)
   OUT/directions.*    Fig 11  θ_F, θ_I, θ_σ (degrees in [0°, 180°)) against γ
-  OUT/grains.*        Fig 12 (substitute)  grain polygons coloured by θ^p, mean fabric axes
+  OUT/grains.*        —       grain polygons coloured by θ^p, mean fabric axes
+  OUT/forcechains.*   Fig 12  forces above the mean |f| (width ∝ |f|) and F^p axes of their grains
   OUT/profile.*       Fig 13  steady rotation per unit strain against y/h, maximum, 80 %, band
   OUT/rotation.*      Fig 14  mean accumulated rotation (`mean_rotation`) against γ
   OUT/rotation_pdf.*  Fig 15  PDF of the accumulated rotation at the end of the run
@@ -48,17 +49,17 @@ What is drawn, exactly:
   (dashed vertical) per run, and the band edges summary.json shear_band lower/upper
   (dotted horizontal; absent without summary.json).
 
-Fig 12 (force chains) cannot be drawn from the output files: contact forces and per-grain
-fabric tensors are not written to any CSV/JSON. grains.* draws instead, per run, the start
-packing (config.toml `packing`, before settling, if the file is found) and the end state
-(packing_end.json, world-frame vertices; wall grains grey), free grains coloured by the
-angle of their long axis (the major axis of the polygon's second moment of area, computed
-here from the vertices), with the principal axes of the mean fabric F (first series row /
-last series row) drawn through the cell centre, lengths ∝ the principal values. The force
-chains themselves are in the recordings (`rrd_every` > 0 with `rrd_forces`: the .rrd
-file; or the .vtk output); a CSV figure would need, per contact of one sample, the contact
-point, the two grain ids and the normal and tangential force (and, for F_M^p, the branch
-vectors of each grain's contacts).
+Fig 12: forcechains.* draws, per run, the contact networks at the start of shear and at the
+end (contacts_start.csv, contacts_end.csv; for runs made before shear runs wrote them,
+`polydem contacts RUN` writes contacts_end.csv from the checkpoint): grain-grain contacts
+whose force magnitude |f| exceeds the mean over all contacts, as lines between the two
+centroids with width ∝ |f| (light), and for every grain carrying such a contact the
+principal axes of its fabric tensor F^p = Σ_c n n (unit branch directions from the centroid
+to each contact point, all its contacts; thick major, thin minor, lengths ∝ the principal
+values / C_p × d). grains.* draws the start packing (config.toml `packing`, before
+settling) and the end state (packing_end.json; wall grains grey), free grains coloured by
+the angle of their long axis, with the principal axes of the mean fabric F (first / last
+series row) through the cell centre.
 """
 
 import argparse
@@ -72,7 +73,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.collections import PolyCollection  # noqa: E402
+from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
 
 
 FORMAT = "svg"
@@ -410,6 +411,75 @@ def grains(runs, out):
     return save(fig, out, "grains")
 
 
+def chains_panel(ax, contacts, diameter, title):
+    """Contact forces above the mean |f| as lines between the grain centres, width ∝ |f|
+    (light), and the principal axes of those grains' fabric tensors F^p (black)."""
+    c = contacts
+    fn, ft = c["force_normal"], c["force_tangential"]
+    f = np.hypot(fn, ft)
+    mean = f.mean()
+    strong = f > mean
+    both_free = (c["wall_i"] == 0) & (c["wall_j"] == 0)
+    sel = strong & both_free
+    segs = np.stack([np.stack([c["x_i"][sel], c["y_i"][sel]], 1), np.stack([c["x_j"][sel], c["y_j"][sel]], 1)], 1)
+    ax.add_collection(LineCollection(segs, linewidths=0.6 * f[sel] / mean, colors="tab:orange", alpha=0.8))
+    # F^p = Σ_c n n over unit branch directions (centroid → contact point) of every contact of
+    # the grain, for the grains that carry a strong contact.
+    fab = {}
+    for k in range(len(f)):
+        for side, other in (("i", "j"), ("j", "i")):
+            if c[f"wall_{side}"][k]:
+                continue
+            gid = int(c[f"id_{side}"][k])
+            centre = np.array([c[f"x_{side}"][k], c[f"y_{side}"][k]])
+            n = np.array([c["point_x"][k], c["point_y"][k]]) - centre
+            n /= np.linalg.norm(n)
+            e = fab.setdefault(gid, [centre, np.zeros(3), False])
+            e[1] += (n[0] * n[0], n[0] * n[1], n[1] * n[1])
+            e[2] |= bool(strong[k])
+    axes_segs, widths = [], []
+    for centre, t, in_chain in fab.values():
+        if not in_chain:
+            continue
+        trace = t[0] + t[2]
+        for (val, a), lw in zip(axes_of(*t), (1.0, 0.4)):
+            r = 0.5 * diameter * val / trace
+            d = r * np.array([np.cos(a), np.sin(a)])
+            axes_segs.append([centre - d, centre + d])
+            widths.append(lw)
+    ax.add_collection(LineCollection(axes_segs, linewidths=widths, colors="k"))
+    xs = np.concatenate([c["x_i"], c["x_j"]])
+    ys = np.concatenate([c["y_i"], c["y_j"]])
+    lo = np.percentile(xs, 0.5), np.percentile(ys, 0.5)
+    hi = np.percentile(xs, 99.5), np.percentile(ys, 99.5)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_title(f"{title}: {sel.sum()} of {len(f)} contacts above the mean |f| = {mean:.3g} N", fontsize=8)
+
+
+def forcechains(runs, out):
+    """Fig 12: force chains above the mean force and the fabric axes of their grains,
+    at the start of shear (contacts_start.csv) and at the end (contacts_end.csv)."""
+    pics = []
+    for r in runs:
+        for name, what in (("contacts_start.csv", "start of shear"), ("contacts_end.csv", "end of the run")):
+            c = r.file(name, "forcechains")
+            if c:
+                g = r.series["strain"][-1] if (name == "contacts_end.csv" and r.series) else 0.0
+                pics.append((r, c, f"{r.label}, {what} (γ = {g:.1f})"))
+    if not pics:
+        note("forcechains: nothing to draw, not written")
+        return None
+    fig, axes = plt.subplots(len(pics), 1, figsize=(7, 4.3 * len(pics)), squeeze=False)
+    for ax, (r, c, title) in zip(axes[:, 0], pics):
+        chains_panel(ax, c, r.config.get("diameter", 1e-3), title)
+    fig.tight_layout()
+    return save(fig, out, "forcechains")
+
+
 # ---------------------------------------------------------------- rotation
 
 
@@ -563,7 +633,8 @@ def main():
         deviators(runs, a.out, n),       # Fig 9
         quotients(runs, a.out, n),       # Fig 10
         directions(runs, a.out, n),      # Fig 11
-        grains(runs, a.out),             # Fig 12 (substitute)
+        grains(runs, a.out),             # grains coloured by θ^p
+        forcechains(runs, a.out),        # Fig 12
         profile(runs, a.out),            # Fig 13
         rotation(runs, a.out, n),        # Fig 14
         rotation_pdf(runs, a.out),       # Fig 15

@@ -148,3 +148,77 @@ fn velocity_profile_is_continuous_across_the_periodic_seam() {
         assert!((s - b).abs() < 0.1 * v, "band {k}: seam {s} vs cell {b}");
     }
 }
+
+/// The Rothenburg–Selvadurai stress `[xx, xy, yx, yy]` (N/m) summed from a contacts file
+/// over the area `area` (m²), as `polydem::measure::stress` defines it: `l ⊗ f` for
+/// grain–grain contacts, the free grain's `−(x_c − x_p) ⊗ f_{c→p}` for wall contacts.
+/// Also the sum of the free grains' contact counts, `2 N_grain-grain + N_grain-wall`.
+fn stress_from_contacts_file(path: &std::path::Path, area: f64) -> ([f64; 4], usize) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header, polydem::record::contacts::CONTACT_COLUMNS);
+    let (mut s, mut n) = ([0.0; 4], 0);
+    for line in lines {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let (wall_i, wall_j) = (v[2] == 1.0, v[3] == 1.0);
+        let (ci, cj, point) = ([v[4], v[5]], [v[6], v[7]], [v[8], v[9]]);
+        let (nx, ny, fn_, ft) = (v[10], v[11], v[12], v[13]);
+        let f = [fn_ * nx + ft * ny, fn_ * ny - ft * nx]; // on j; t̂ = (n_y, −n_x)
+        let mut add = |a: [f64; 2], b: [f64; 2]| {
+            s[0] += a[0] * b[0];
+            s[1] += a[0] * b[1];
+            s[2] += a[1] * b[0];
+            s[3] += a[1] * b[1];
+        };
+        n += 2 - usize::from(wall_i) - usize::from(wall_j);
+        match (wall_i, wall_j) {
+            (false, false) => add([cj[0] - ci[0], cj[1] - ci[1]], f),
+            // free i: −(x_c − x_i) ⊗ (−f); free j: −(x_c − x_j) ⊗ f
+            (false, true) => add([point[0] - ci[0], point[1] - ci[1]], f),
+            (true, false) => add([cj[0] - point[0], cj[1] - point[1]], f),
+            (true, true) => {}
+        }
+    }
+    (s.map(|x| x / area), n)
+}
+
+#[test]
+fn contact_files_hold_the_runs_contacts_and_stress() {
+    // contacts_start.csv is the step measure_start measured (summary's `start`): every
+    // contact of it, with the centroids its forces were computed from, so the stress summed
+    // from the file is the run's own, to the ten significant digits written.
+    let (o, dir) = steady_run();
+    let (start, ends) = stress_from_contacts_file(&dir.join("contacts_start.csv"), o.width * o.start.stress_height);
+    let c_m = o.start.coordination * o.free_grains as f64;
+    assert!((ends as f64 - c_m).abs() < 1e-6, "{ends} contact ends in the file, C_m N = {c_m}");
+    let s = o.start.stress_yy.abs();
+    assert!(
+        (start[3] - o.start.stress_yy).abs() < 1e-8 * s,
+        "σ_yy: file {} against start {}",
+        start[3],
+        o.start.stress_yy
+    );
+    assert!((start[0] / start[3] - o.start.stress_ratio).abs() < 1e-8, "σ_xx/σ_yy: {}", start[0] / start[3]);
+    assert!((0.5 * (start[1] + start[2]) - o.start.stress_xy).abs() < 1e-8 * s, "σ_xy: {:?}", start);
+    // contacts_end.csv is the last step (after the last sample); `polydem contacts`
+    // rebuilds that state from the checkpoint and takes one step, Δγ = v Δt / h ≈ 1e-5 on:
+    // the same network within 1 % of σ_yy if the checkpoint holds the end state.
+    let series = std::fs::read_to_string(dir.join("series.csv")).unwrap();
+    let header: Vec<&str> = series.lines().next().unwrap().split(',').collect();
+    let last: Vec<f64> = series.lines().last().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    let col = |name: &str| last[header.iter().position(|h| *h == name).unwrap()];
+    let height = col("stress_height");
+    let (end, end_ends) = stress_from_contacts_file(&dir.join("contacts_end.csv"), o.width * height);
+    let out = dir.join("contacts_from_checkpoint.csv");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_polydem"))
+        .args(["contacts", dir.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let (next, next_ends) = stress_from_contacts_file(&out, o.width * height);
+    let scale = end[3].abs();
+    assert!((next[3] - end[3]).abs() < 0.01 * scale, "σ_yy one step on: {} against {}", next[3], end[3]);
+    assert!((next[1] - end[1]).abs() < 0.01 * scale, "σ_xy one step on: {} against {}", next[1], end[1]);
+    assert!(next_ends.abs_diff(end_ends) <= 2, "contact ends {next_ends} one step on against {end_ends}");
+}

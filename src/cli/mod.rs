@@ -5,13 +5,15 @@
 //! * `polydem shear … --out DIR` ([`shear`]): the periodic shear cell (`--from CHECKPOINT`
 //!   branches a new run from a saved state);
 //! * `polydem resume OUT` ([`resume`]): continue a run from its checkpoint;
-//! * `polydem study run|slurm|status|collect FILE` ([`study`]): many runs from one study file.
+//! * `polydem study run|slurm|status|collect FILE` ([`study`]): many runs from one study file;
+//! * `polydem contacts OUT` ([`contacts`]): the contact network at a run's checkpoint as CSV.
 //!
 //! Every error names the bad option or value and the allowed range and exits non-zero
 //! without a panic; the exit codes are those of [`crate::signals`] (0 completed, 1 a file
 //! could not be written while running, 2 bad input, 3 stopped by a signal with the
 //! checkpoint written, 4 stopped by the blow-up guard).
 
+pub mod contacts;
 pub mod generate;
 pub mod resume;
 pub mod shear;
@@ -45,6 +47,9 @@ pub enum Command {
     /// Many runs from one study file (base configuration, axes, rows): run them here N at a
     /// time or as a Slurm job array, see where they stand, collect their statistics.
     Study(study::StudyArgs),
+    /// Write the contact network (grains, branch vectors, normal and tangential forces) at a
+    /// run's checkpoint as CSV: RUN/contacts_end.csv unless --out is given.
+    Contacts(contacts::ContactsArgs),
 }
 
 /// Why a command did not complete.
@@ -121,6 +126,7 @@ where
         Command::Shear(a) => exit_code(shear::run(a)),
         Command::Resume(a) => exit_code(resume::run(a)),
         Command::Study(a) => study::run(a),
+        Command::Contacts(a) => contacts::run(&a),
     }
 }
 

@@ -59,17 +59,21 @@ pub fn contact_stress(world: &World, area: f64) -> ContactStress {
     let Some(mut q) = world.try_query::<(&ContactPair, &ContactGeometry, &ContactForce)>() else {
         return ContactStress::default();
     };
-    let table = world.get_resource::<GrainTable>();
-    let centre = |e: Entity, slot: u32| -> DVec2 {
-        if let Some(t) = table
-            && t.entity.get(slot as usize) == Some(&e)
-        {
-            return t.position[slot as usize];
-        }
-        world.get::<Position>(e).map_or(DVec2::ZERO, |p| p.0)
-    };
+    let centre = |e: Entity, slot: u32| grain_centre(world, e, slot);
     let free = |e: Entity, _slot: u32| world.get::<WallMember>(e).is_none();
     stress_of_contacts(q.iter(world), centre, free, area)
+}
+
+/// The centroid (m) of grain `e` in the state the last step's contacts were computed from:
+/// [`GrainTable`]'s position when its `slot` holds `e`, else the grain's [`Position`]
+/// (origin for an entity without one).
+pub fn grain_centre(world: &World, e: Entity, slot: u32) -> DVec2 {
+    if let Some(t) = world.get_resource::<GrainTable>()
+        && t.entity.get(slot as usize) == Some(&e)
+    {
+        return t.position[slot as usize];
+    }
+    world.get::<Position>(e).map_or(DVec2::ZERO, |p| p.0)
 }
 
 /// The same sum over any contacts: `centre(entity, slot)` gives a grain's centroid (m) and

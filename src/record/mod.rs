@@ -1,5 +1,6 @@
 //! Recordings of a run: a Rerun `.rrd` stream ([`rrd`], behind the default-on `rerun`
-//! feature) and ParaView `.vtp`/`.pvd` files ([`vtk`]).
+//! feature) and ParaView `.vtp`/`.pvd` files ([`vtk`]); and, as a plain file, the contact
+//! network of one step ([`contacts`]: one CSV row a contact, for force-chain pictures).
 //!
 //! Both follow the same pattern (architecture pattern 5): [`RecordPlugin`] adds their systems
 //! to `OutputSystems::Record`, each gated by `resource_exists` on its writer resource, so a run
@@ -23,12 +24,14 @@ use crate::schedule::OutputSystems;
 use crate::simulation::{Plugin, SimulationBuilder};
 
 pub mod colour;
+pub mod contacts;
 pub mod frame;
 pub mod hook;
 #[cfg(feature = "rerun")]
 pub mod rrd;
 pub mod vtk;
 
+pub use contacts::{ContactRow, contact_rows, write_contacts};
 pub use frame::{ContactState, Frame, FrameQuery, GrainState};
 pub use hook::{RecordRequest, finish, start};
 

@@ -22,8 +22,9 @@
 //! first; with `packing`, its sample keys are the packing's: [`ShearConfig::describing`]),
 //! `series.csv` (one whole row per write), `layers.csv` (per-layer profiles,
 //! [`super::layers`]), `summary.json`, `checkpoint.cbor`, `packing_end.json` (the end state
-//! as a packing file with wall tags, which `--packing` reads), and the distributions
-//! ([`super::distributions`]).
+//! as a packing file with wall tags, which `--packing` reads), the distributions
+//! ([`super::distributions`]), and the contact networks `contacts_start.csv` (when shearing
+//! begins) and `contacts_end.csv` (with `packing_end.json`; [`crate::record::contacts`]).
 //!
 //! Recordings (`rrd`, `vtk`; see [`crate::record`]) cover the shear phase of one session:
 //! their writers are inserted when shearing begins and closed after the loop, whichever
@@ -352,7 +353,13 @@ impl ShearRun {
         self.record.total = total;
         self.record.every = every;
         self.record.stage = Stage::Shearing { steps: 0 };
-        Ok(())
+        self.write_contacts("contacts_start.csv")
+    }
+
+    /// The contact network of the last step as `OUT/name`.
+    fn write_contacts(&mut self, name: &str) -> Result<(), RunError> {
+        let path = self.out.join(name);
+        io(&path, crate::record::write_contacts(&self.cell.sim.world, &path)).map(|_| ())
     }
 
     fn open_files(&mut self) -> Result<(), RunError> {
@@ -519,6 +526,7 @@ impl ShearRun {
             packing
                 .write(&packing_path)
                 .map_err(|e| RunError::Checkpoint(format!("{}: {e}", packing_path.display())))?;
+            self.write_contacts("contacts_end.csv")?;
             self.save_checkpoint()?;
         }
         match record_error {
