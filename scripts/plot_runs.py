@@ -534,6 +534,101 @@ def rotation_pdf(runs, out):
     return save(fig, out, "rotation_pdf")
 
 
+def axis_angle(a, b):
+    """Angle (°, 0–90) between two axes given by their angles (rad)."""
+    d = np.abs(np.mod(a - b, np.pi))
+    return np.rad2deg(np.minimum(d, np.pi - d))
+
+
+def chain_alignment(contacts, packing):
+    """For the free grains that carry a contact with |f| above the mean: the median angle
+    (°) between the major axis of the grain's fabric F^p (all its contacts) and (a) the
+    branch direction of its largest-force contact, (b) its long axis (from `packing`'s
+    vertices, by id; None without a packing). Random axes give 45° in (b); (a) is biased
+    below 45°, since that contact is one of those F^p sums."""
+    c = contacts
+    f = np.hypot(c["force_normal"], c["force_tangential"])
+    mean = f.mean()
+    grains = {}
+    for k in range(len(f)):
+        for side in ("i", "j"):
+            if c[f"wall_{side}"][k]:
+                continue
+            gid = int(c[f"id_{side}"][k])
+            n = np.array([c["point_x"][k] - c[f"x_{side}"][k], c["point_y"][k] - c[f"y_{side}"][k]])
+            n /= np.linalg.norm(n)
+            e = grains.setdefault(gid, [np.zeros(3), 0.0, 0.0])
+            e[0] += (n[0] * n[0], n[0] * n[1], n[1] * n[1])
+            if f[k] > e[1]:
+                e[1], e[2] = f[k], np.arctan2(n[1], n[0])
+    shapes = {}
+    if packing is not None:
+        shapes = {int(g["id"]): long_axis(np.array(g["vertices"])) for g in packing["grains"] if not g.get("wall")}
+    to_force, to_shape = [], []
+    for gid, (t, fmax, dirn) in grains.items():
+        if fmax <= mean:
+            continue
+        major = axes_of(*t)[0][1]
+        to_force.append(axis_angle(major, dirn))
+        if gid in shapes:
+            to_shape.append(axis_angle(major, shapes[gid]))
+    return len(to_force), float(np.median(to_force)), (float(np.median(to_shape)) if to_shape else None)
+
+
+def rotation_phase(packing):
+    """Accumulated rotations of the free grains (packing_end.json `angle`, since spawn; signed
+    so that the median is positive): of those above π, the shares with rotation mod π in
+    each quarter [0, π/4), [π/4, π/2), [π/2, 3π/4), [3π/4, π). Uniform: 25 % each."""
+    a = np.array([g["angle"] for g in packing["grains"] if not g.get("wall") and g.get("angle") is not None])
+    a = a * (1.0 if np.median(a) >= 0 else -1.0)
+    big = a[a > np.pi]
+    h, _ = np.histogram(np.mod(big, np.pi), bins=4, range=(0, np.pi))
+    return len(a), len(big), h / max(len(big), 1)
+
+
+def micro_tables(runs):
+    """Lines for table.md: the force-chain alignment (Fig 12) and the rotation phase (Fig 15)."""
+    lines = [
+        "",
+        "Fig 12 in numbers (contacts_start.csv, contacts_end.csv): for the free grains carrying a contact",
+        "with |f| above the mean, the median angle between the major axis of the grain's fabric F^p and",
+        "(a) the branch of its largest-force contact, (b) its long axis (start: the start packing's",
+        "shapes, before settling; end: packing_end.json). Random axes give 45° in (b); (a) lies below",
+        "45° even for random contacts, since that contact is one of those F^p sums (a grain with two",
+        "contacts has F^p along them): compare (a) between runs and states, not with 45°.",
+        "",
+        "| run | state | grains | F^p to the strongest contact (°) | F^p to the long axis (°) |",
+        "|---|---|---|---|---|",
+    ]
+    for r in runs:
+        start = find_packing(r)
+        for name, what, pk in (
+            ("contacts_start.csv", "start of shear", read_json(start) if start else None),
+            ("contacts_end.csv", "end", read_json(os.path.join(r.path, "packing_end.json"))),
+        ):
+            c = read_csv(os.path.join(r.path, name))
+            if not c:
+                continue
+            n, a, b = chain_alignment(c, pk)
+            lines.append(f"| {r.label} | {what} | {n} | {a:.1f} | {'—' if b is None else f'{b:.1f}'} |")
+    lines += [
+        "",
+        "Fig 15 in numbers (packing_end.json): of the free grains rotated by more than π, the share",
+        "whose rotation mod π lies in each quarter of [0, π) (uniform: 0.25 each).",
+        "",
+        "| run | grains | rotated > π | [0, π/4) | [π/4, π/2) | [π/2, 3π/4) | [3π/4, π) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in runs:
+        pk = read_json(os.path.join(r.path, "packing_end.json"))
+        if pk is None:
+            continue
+        n, big, h = rotation_phase(pk)
+        shares = " | ".join(f"{x:.2f}" for x in h) if big else " | ".join("—" for _ in h)
+        lines.append(f"| {r.label} | {n} | {big} | {shares} |")
+    return lines
+
+
 # ---------------------------------------------------------------- table
 
 
@@ -592,6 +687,7 @@ def table(runs, out):
             else:
                 cells.append(f"{r.series['mean_rotation'][-1]:.3f}" if "mean_rotation" in r.series else "—")
         lines.append(f"| {r.label} | " + " | ".join(cells) + " |")
+    lines += micro_tables(runs)
     path = os.path.join(out, "table.md")
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")

@@ -199,3 +199,48 @@ fn study_stopped_by_sigterm_resumes_to_the_same_table() {
     assert!(std::fs::read_to_string(out.join("collected.md")).unwrap().contains(&md));
     assert_eq!(std::fs::read_to_string(out.join("collected_seeds.csv")).unwrap(), seeds.unwrap().0);
 }
+
+#[test]
+fn the_papers_campaign_files_hold_the_papers_values() {
+    // The campaign as data (docs/reproduction.md): five orientation runs to γ = 35 at
+    // 0.4 m/s with the window γ = 10–35, the seeds study at the paper's 0.1 m/s to γ = 10,
+    // all at Δt = t_c/50, the paper's material and pressure (model notes: μ 0.5,
+    // k_n 1.6e8 N/m, p = 1.6e5 N/m, ρ = 2500 kg/m², d = 1 mm), each in its one-run file and
+    // in the study files alike.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let paper = |c: &polydem::shear::ShearConfig, what: &str| {
+        assert_eq!((c.friction, c.normal_stiffness, c.pressure), (0.5, 1.6e8, 1.6e5), "{what}: material");
+        assert_eq!((c.density, c.diameter, c.dt_fraction, c.threads), (2500.0, 1e-3, 0.02, 1), "{what}: grains, Δt");
+        assert_eq!((c.width, c.height), (50.0, 30.0), "{what}: cell");
+    };
+    let study = Study::read(&root.join("studies/paper.toml")).unwrap();
+    let names: Vec<&str> = study.runs.iter().map(|r| r.name.as_str()).collect();
+    assert_eq!(names, ["iso", "V", "H", "HR", "VR"]);
+    for (run, file) in study.runs.iter().zip(["iso", "v23", "h23", "hr23", "vr23"]) {
+        let text = std::fs::read_to_string(root.join(format!("studies/paper/{file}.toml"))).unwrap();
+        let one = polydem::shear::ShearConfig::from_toml(&text).unwrap();
+        for c in [&run.config, &one] {
+            paper(c, file);
+            assert_eq!((c.velocity, c.strain, c.steady_from), (0.4, 35.0, 10.0), "{file}: protocol");
+            assert_eq!((c.aspect, c.orientation.as_str()), (one.aspect, one.orientation.as_str()), "{file}");
+            assert_eq!(c.packing, one.packing, "{file}: packing");
+        }
+        assert_eq!(one.particles, if file.starts_with('h') { 1485 } else { 1500 }, "{file}");
+        assert_eq!(one.aspect, if file == "iso" { 1.0 } else { 2.3 }, "{file}");
+    }
+    let seeds = Study::read(&root.join("studies/paper-seeds.toml")).unwrap();
+    assert_eq!(seeds.runs.len(), 6);
+    for run in &seeds.runs {
+        let c = &run.config;
+        paper(c, &run.name);
+        assert_eq!((c.velocity, c.strain, c.steady_from, c.particles), (0.1, 10.0, 5.0, 1500), "{}", run.name);
+        assert!(c.packing.is_none(), "{}: generated from its seed", run.name);
+    }
+    let seed_set: Vec<(String, u64)> =
+        seeds.runs.iter().map(|r| (r.config.orientation.clone(), r.config.seed)).collect();
+    for o in ["iso", "V"] {
+        for s in 1..=3 {
+            assert!(seed_set.contains(&(o.to_string(), s)), "{o} seed {s}");
+        }
+    }
+}
