@@ -25,7 +25,8 @@ a figure with nothing to draw is not written.
   OUT/profile.*       Fig 13  steady rotation per unit strain against y/h, maximum, 80 %, band
   OUT/rotation.*      Fig 14  mean accumulated rotation (`mean_rotation`) against γ
   OUT/rotation_pdf.*  Fig 15  PDF of the accumulated rotation at the end of the run
-  OUT/table.md        —       the steady-state numbers of summary.json and profile.csv, one row a run
+  OUT/table.md        —       the steady-state numbers of summary.json and profile.csv, one row a run;
+                              Fig 12 and 15 in numbers; the dilated zone and the flowing layers (layers.csv)
 
 Line style follows the paper: solid for λ = 1, dashed for elongated grains (λ from the run's
 config.toml `aspect`); one colour per run.
@@ -629,6 +630,104 @@ def micro_tables(runs):
     return lines
 
 
+# ---------------------------------------------------------------- layers
+
+
+FLOW_FRONT_E = 0.15  # a layer counts as dilated from this void ratio on (half the flowing e)
+FLOW_SHARE = 0.8  # a layer flows if its steady e is at least this share of the largest layer's
+LAYER_COLUMNS = [
+    ("void_ratio", "e", 3),
+    ("coordination", "C_m", 2),
+    ("theta_orientation", "θ_I (°)", 0),
+    ("orientation_anisotropy", "orientation anisotropy", 2),
+    ("theta_fabric", "θ_F (°)", 0),
+    ("fabric_anisotropy", "fabric anisotropy", 3),
+]
+
+
+def axial_mean(deg):
+    """Mean of axial angles on [0°, 180°) (the doubled angle as a unit vector)."""
+    two = np.deg2rad(2.0 * np.asarray(deg))
+    return np.rad2deg(0.5 * np.arctan2(np.sin(two).mean(), np.cos(two).mean())) % 180.0
+
+
+def layer_grid(r):
+    """layers.csv as {column: array [sample, layer]} with the sample strains, or None."""
+    d = read_csv(os.path.join(r.path, "layers.csv"))
+    if not d:
+        return None
+    n = int(d["layer"].max()) + 1
+    rows = len(d["layer"]) // n
+    grid = {k: v[: rows * n].reshape(rows, n) for k, v in d.items()}
+    return grid, grid["strain"][:, 0], n
+
+
+def layer_tables(runs):
+    """Lines for table.md: where the dilated zone reaches, unit strain by unit strain, and the
+    steady per-layer state of the flowing and the dense layers (docs/reproduction.md, *Where the
+    band sits*). The outermost layer at each wall is left out of both."""
+    marks = [1, 2, 5, 10, 20, 35]
+    lines = [
+        "",
+        f"Where the dilated zone reaches (layers.csv): the span, in h from the bottom, of the layers whose",
+        f"void ratio, averaged over the unit of strain ending at γ, is at least {FLOW_FRONT_E} (from the",
+        "lowest such layer's lower edge to the highest one's upper edge).",
+        "",
+        "| run | " + " | ".join(f"γ = {g}" for g in marks) + " |",
+        "|---" * (len(marks) + 1) + "|",
+    ]
+    grids = []
+    for r in runs:
+        g = layer_grid(r)
+        if g is None:
+            note(f"{r.label}: no layers.csv; not in the layer tables")
+            continue
+        grids.append((r, g))
+        grid, strain, n = g
+        cells = []
+        for m in marks:
+            rows = (strain > m - 1) & (strain <= m)
+            if not rows.any():
+                cells.append("—")
+                continue
+            e = grid["void_ratio"][rows].mean(axis=0)
+            open_ = [k for k in range(1, n - 1) if e[k] >= FLOW_FRONT_E]
+            cells.append(f"{open_[0] / n:.2f}–{(open_[-1] + 1) / n:.2f}" if open_ else "none")
+        lines.append(f"| {r.label} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        f"The steady state layer by layer (layers.csv over the steady window): a layer flows if its",
+        f"mean e is at least {FLOW_SHARE} of the largest layer's; the means over the flowing and over the",
+        "dense layers (angles: axial means), with the range over the layers in parentheses.",
+        "",
+        "| run | layers | which | " + " | ".join(h for _, h, _ in LAYER_COLUMNS) + " |",
+        "|---" * (len(LAYER_COLUMNS) + 3) + "|",
+    ]
+    for r, (grid, strain, n) in grids:
+        rows = strain >= r.config.get("steady_from", float("nan"))
+        if not rows.any():
+            continue
+        inner = range(1, n - 1)
+        means = {}
+        for key, _, _ in LAYER_COLUMNS:
+            col = grid[key][rows]
+            means[key] = {k: axial_mean(col[:, k]) if key.startswith("theta") else col[:, k].mean() for k in inner}
+        top = max(means["void_ratio"].values())
+        flowing = [k for k in inner if means["void_ratio"][k] >= FLOW_SHARE * top]
+        for which, ks in (("flowing", flowing), ("dense", [k for k in inner if k not in flowing])):
+            if not ks:
+                lines.append(f"| {r.label} | none | {which} | " + " | ".join("—" for _ in LAYER_COLUMNS) + " |")
+                continue
+            span = f"{ks[0] / n:.2f}–{(ks[-1] + 1) / n:.2f} h" if ks == list(range(ks[0], ks[-1] + 1)) else f"{len(ks)} layers"
+            cells = []
+            for key, _, digits in LAYER_COLUMNS:
+                v = np.array([means[key][k] for k in ks])
+                m = axial_mean(v) if key.startswith("theta") else v.mean()
+                cells.append(f"{m:.{digits}f} ({v.min():.{digits}f}–{v.max():.{digits}f})")
+            lines.append(f"| {r.label} | {span} | {which} | " + " | ".join(cells) + " |")
+    return lines
+
+
 # ---------------------------------------------------------------- table
 
 
@@ -688,6 +787,7 @@ def table(runs, out):
                 cells.append(f"{r.series['mean_rotation'][-1]:.3f}" if "mean_rotation" in r.series else "—")
         lines.append(f"| {r.label} | " + " | ".join(cells) + " |")
     lines += micro_tables(runs)
+    lines += layer_tables(runs)
     path = os.path.join(out, "table.md")
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
