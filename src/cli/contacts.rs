@@ -25,14 +25,14 @@ pub struct ContactsArgs {
 
 /// Run `polydem contacts`.
 pub fn run(args: &ContactsArgs) -> ExitCode {
-    let ck = match ShearCheckpoint::load(&args.run) {
+    let mut ck = match ShearCheckpoint::load(&args.run) {
         Ok(ck) => ck,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
-    let (mut ck, mut config) = (ck.clone(), ck.config);
+    let mut config = ck.config.clone();
     (ck.sim.threads, config.threads) = (1, 1);
     let mut cell = match ck.rebuild(&config) {
         Ok(c) => c,

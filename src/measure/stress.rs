@@ -59,21 +59,35 @@ pub fn contact_stress(world: &World, area: f64) -> ContactStress {
     let Some(mut q) = world.try_query::<(&ContactPair, &ContactGeometry, &ContactForce)>() else {
         return ContactStress::default();
     };
-    let centre = |e: Entity, slot: u32| grain_centre(world, e, slot);
+    let centres = GrainCentres::new(world);
+    let centre = |e: Entity, slot: u32| centres.of(e, slot);
     let free = |e: Entity, _slot: u32| world.get::<WallMember>(e).is_none();
     stress_of_contacts(q.iter(world), centre, free, area)
 }
 
-/// The centroid (m) of grain `e` in the state the last step's contacts were computed from:
-/// [`GrainTable`]'s position when its `slot` holds `e`, else the grain's [`Position`]
-/// (origin for an entity without one).
-pub fn grain_centre(world: &World, e: Entity, slot: u32) -> DVec2 {
-    if let Some(t) = world.get_resource::<GrainTable>()
-        && t.entity.get(slot as usize) == Some(&e)
-    {
-        return t.position[slot as usize];
+/// The centroids (m) of grains in the state the last step's contacts were computed from,
+/// with the world's [`GrainTable`] looked up once rather than per contact.
+pub struct GrainCentres<'w> {
+    world: &'w World,
+    table: Option<&'w GrainTable>,
+}
+
+impl<'w> GrainCentres<'w> {
+    /// The centroid source of `world`.
+    pub fn new(world: &'w World) -> Self {
+        Self { world, table: world.get_resource::<GrainTable>() }
     }
-    world.get::<Position>(e).map_or(DVec2::ZERO, |p| p.0)
+
+    /// The centroid (m) of grain `e`: [`GrainTable`]'s position when its `slot` holds `e`,
+    /// else the grain's [`Position`] (origin for an entity without one).
+    pub fn of(&self, e: Entity, slot: u32) -> DVec2 {
+        if let Some(t) = self.table
+            && t.entity.get(slot as usize) == Some(&e)
+        {
+            return t.position[slot as usize];
+        }
+        self.world.get::<Position>(e).map_or(DVec2::ZERO, |p| p.0)
+    }
 }
 
 /// The same sum over any contacts: `centre(entity, slot)` gives a grain's centroid (m) and

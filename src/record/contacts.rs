@@ -20,7 +20,7 @@
 //!
 //! The force on `j` is `force_normal n̂ + force_tangential t̂`; `i` receives its opposite.
 //! Centroids are those the step's contacts were computed from
-//! ([`crate::measure::stress::grain_centre`]), so the Rothenburg–Selvadurai stress summed
+//! ([`crate::measure::stress::GrainCentres`]), so the Rothenburg–Selvadurai stress summed
 //! from this file is the run's `stress_*` columns for that step. Rows are sorted by
 //! (`id_i`, `id_j`), so the file does not depend on storage order or thread count.
 
@@ -30,7 +30,7 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::components::{Contact, ContactForce, ContactGeometry, ContactPair, WallMember};
-use crate::measure::stress::grain_centre;
+use crate::measure::stress::GrainCentres;
 
 /// The header of a contacts file.
 pub const CONTACT_COLUMNS: [&str; 15] = [
@@ -86,6 +86,7 @@ pub fn contact_rows(world: &World) -> Vec<ContactRow> {
         return Vec::new();
     };
     let wall = |e: Entity| world.get::<WallMember>(e).is_some();
+    let centres = GrainCentres::new(world);
     let mut rows: Vec<ContactRow> = q
         .iter(world)
         .map(|(p, g, f)| ContactRow {
@@ -93,8 +94,8 @@ pub fn contact_rows(world: &World) -> Vec<ContactRow> {
             id_j: p.id_j,
             wall_i: wall(p.i),
             wall_j: wall(p.j),
-            centre_i: grain_centre(world, p.i, p.slot_i),
-            centre_j: grain_centre(world, p.j, p.slot_j) + p.shift,
+            centre_i: centres.of(p.i, p.slot_i),
+            centre_j: centres.of(p.j, p.slot_j) + p.shift,
             point: g.point,
             normal: g.normal,
             force_normal: f.normal,
