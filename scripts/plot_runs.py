@@ -5,6 +5,7 @@ figure of Peña, García-Rojo & Herrmann, Granular Matter 9 (2007).
 Usage (one command regenerates every figure; docs/figures/README.md has the exact ones):
   pip install matplotlib numpy
   python3 scripts/plot_runs.py OUT LABEL=RUN_DIR [LABEL=RUN_DIR ...] [--smooth N] [--format svg|png|pdf]
+                               [--window LO HI] [--figures macro,coordination,...,table]
 
 Reads the output directories of `polydem shear` (columns in the README's output section):
 series.csv, summary.json, config.toml, profile.csv, rotation_pdf.csv, polar_branch.csv,
@@ -27,6 +28,20 @@ a figure with nothing to draw is not written.
   OUT/rotation_pdf.*  Fig 15  PDF of the accumulated rotation at the end of the run
   OUT/table.md        —       the steady-state numbers of summary.json and profile.csv, one row a run;
                               Fig 12 and 15 in numbers; the dilated zone and the flowing layers (layers.csv)
+
+--window LO HI compares runs of different lengths over one window (the seeds study: seed 1
+is a campaign run to γ = 35, seeds 2 and 3 runs to γ = 10): every series is cut at γ = HI, the
+steady rows are those with LO ≤ γ ≤ HI, and table.md's means ± block errors are computed from
+series.csv over that window exactly as summary.json's are (10 equal consecutive blocks, the
+remainder left out of the error; angles as axial means). Columns that only the run's own
+window gives (the band and the rotation per unit strain, from summary.json and profile.csv) read
+"—" for a run whose steady window is not LO–HI, and the end-state rows of Fig 12 and 15 are
+left out for a run cut at HI. Runs labelled NAME-K (K = 1, 2, …) form a group: table.md then
+adds, per group, the mean over its runs and their standard deviation (the seed-to-seed scatter),
+next to the mean within-run block error. With --window only the outputs drawn from
+series.csv are written (macro, coordination, deviators, quotients, directions, rotation, table);
+the others come from histograms, profiles and end states over each run's own window. --figures
+writes only the named outputs (file names without extension, as in the list above).
 
 Line style follows the paper: solid for λ = 1, dashed for elongated grains (λ from the run's
 config.toml `aspect`); one colour per run.
@@ -78,6 +93,7 @@ from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
 
 
 FORMAT = "svg"
+WINDOW = None  # (LO, HI) of --window, or None: each run's own steady window
 NOTED = set()
 
 
@@ -120,6 +136,12 @@ class Run:
                 self.config = tomllib.load(f)
         if not self.series:
             note(f"{label}: no rows in {path}/series.csv")
+        # Cut at the common window's end (--window): the run as it stood at γ = HI.
+        self.cut = False
+        if WINDOW is not None and self.series:
+            keep = self.series["strain"] <= WINDOW[1] + 1e-9
+            self.cut = not keep.all()
+            self.series = {k: v[keep] for k, v in self.series.items()}
         if self.summary is None:
             note(f"{label}: no summary.json (run still going?); steady numbers from series.csv where needed")
 
@@ -142,9 +164,20 @@ class Run:
         return "-" if self.config.get("aspect", 1.0) == 1.0 else "--"
 
     def steady_rows(self):
-        """Mask of the series rows in the steady window (strain ≥ steady_from)."""
-        start = self.config.get("steady_from", float("nan"))
-        return self.series["strain"] >= start
+        """Mask of the series rows in the steady window (strain ≥ steady_from, or --window)."""
+        return self.in_window(self.series["strain"])
+
+    def in_window(self, strain):
+        """Mask of the strains in the steady window (strain ≥ steady_from, or --window)."""
+        if WINDOW is not None:
+            return (strain >= WINDOW[0]) & (strain <= WINDOW[1] + 1e-9)
+        return strain >= self.config.get("steady_from", float("nan"))
+
+    def own_window(self):
+        """True when the steady window is the run's own (summary.json and profile.csv apply)."""
+        if WINDOW is None:
+            return True
+        return not self.cut and self.config.get("steady_from") == WINDOW[0]
 
 
 def smooth(x, n):
@@ -603,10 +636,10 @@ def micro_tables(runs):
     ]
     for r in runs:
         start = find_packing(r)
-        for name, what, pk in (
-            ("contacts_start.csv", "start of shear", read_json(start) if start else None),
-            ("contacts_end.csv", "end", read_json(os.path.join(r.path, "packing_end.json"))),
-        ):
+        states = [("contacts_start.csv", "start of shear", read_json(start) if start else None)]
+        if not r.cut:
+            states.append(("contacts_end.csv", "end", read_json(os.path.join(r.path, "packing_end.json"))))
+        for name, what, pk in states:
             c = read_csv(os.path.join(r.path, name))
             if not c:
                 continue
@@ -621,7 +654,7 @@ def micro_tables(runs):
         "|---|---|---|---|---|---|---|",
     ]
     for r in runs:
-        pk = read_json(os.path.join(r.path, "packing_end.json"))
+        pk = None if r.cut else read_json(os.path.join(r.path, "packing_end.json"))
         if pk is None:
             continue
         n, big, h = rotation_phase(pk)
@@ -666,7 +699,7 @@ def layer_tables(runs):
     """Lines for table.md: where the dilated zone reaches, unit strain by unit strain, and the
     steady per-layer state of the flowing and the dense layers (docs/reproduction.md, *Where the
     band sits*). The outermost layer at each wall is left out of both."""
-    marks = [1, 2, 5, 10, 20, 35]
+    marks = [m for m in (1, 2, 5, 10, 20, 35) if WINDOW is None or m <= WINDOW[1]]
     lines = [
         "",
         f"Where the dilated zone reaches (layers.csv): the span, in h from the bottom, of the layers whose",
@@ -704,7 +737,7 @@ def layer_tables(runs):
         "|---" * (len(LAYER_COLUMNS) + 3) + "|",
     ]
     for r, (grid, strain, n) in grids:
-        rows = strain >= r.config.get("steady_from", float("nan"))
+        rows = r.in_window(strain)
         if not rows.any():
             continue
         inner = range(1, n - 1)
@@ -731,6 +764,74 @@ def layer_tables(runs):
 # ---------------------------------------------------------------- table
 
 
+BLOCKS = 10  # blocks of the block-averaged standard error, as in summary.json
+
+
+def block_error(x):
+    """Block-averaged standard error of the mean of x (summary.json's: BLOCKS equal
+    consecutive blocks, the remainder left out), NaN with fewer samples than blocks."""
+    if len(x) < BLOCKS:
+        return float("nan")
+    size = len(x) // BLOCKS
+    b = x[: size * BLOCKS].reshape(BLOCKS, size).mean(axis=1)
+    return float(np.sqrt(((b - b.mean()) ** 2).sum() / (BLOCKS * (BLOCKS - 1))))
+
+
+def window_stats(r):
+    """{column: {"mean", "error"}} over the --window rows of series.csv, computed as
+    summary.json's steady_state is (angles: axial mean, unwrapped around it for the error)."""
+    rows = r.steady_rows()
+    out = {}
+    for key, col in r.series.items():
+        x = col[rows]
+        if len(x) == 0:
+            continue
+        if key.startswith("theta"):
+            m = axial_mean(x)
+            x = m + np.mod(x - m + 90.0, 180.0) - 90.0
+        else:
+            m = float(x.mean())
+        out[key] = {"mean": m, "error": block_error(x)}
+    return out
+
+
+def group_lines(runs, stats, cols):
+    """Lines for table.md: per group of runs labelled NAME-K, the mean over its runs ± their
+    standard deviation (ddof 1), and the mean within-run block error, of each column."""
+    groups = {}
+    for r in runs:
+        name, dash, k = r.label.rpartition("-")
+        if dash and k.isdigit() and r.label in stats:
+            groups.setdefault(name, []).append(r.label)
+    groups = {g: m for g, m in groups.items() if len(m) >= 2}
+    if not groups:
+        return []
+    lines = [
+        "",
+        "Over the runs of each group (labels NAME-K, e.g. the seeds): mean over the runs ± their",
+        "standard deviation, then in brackets the mean of the runs' own block errors.",
+        "",
+        "| group | runs | " + " | ".join(c for c, _ in cols) + " |",
+        "|---" * (len(cols) + 2) + "|",
+    ]
+    for g, members in groups.items():
+        cells = []
+        for name, key in cols:
+            v = [stats[m].get(key) for m in members]
+            if any(x is None for x in v):
+                cells.append("—")
+                continue
+            means = np.array([x["mean"] for x in v])
+            if key.startswith("theta"):
+                c = axial_mean(means)
+                means = c + np.mod(means - c + 90.0, 180.0) - 90.0
+            digits = 1 if key.startswith("theta") else 3
+            err = np.nanmean([x["error"] for x in v])
+            cells.append(f"{means.mean():.{digits}f} ± {means.std(ddof=1):.{digits}f} [{err:.{digits}f}]")
+        lines.append(f"| {g} | {len(members)} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def table(runs, out):
     """Steady-window values: mean ± block error from summary.json, band from its shear_band,
     fabric anisotropy (F_1 − F_2)/(F_1 + F_2) of the mean fabric, rotation per unit strain from profile.csv (mean over layers of abs(Δθ)/Δγ and of the signed
@@ -751,12 +852,15 @@ def table(runs, out):
         ("mean rotation at end (rad)", None),
     ]
     lines = ["| run | " + " | ".join(c for c, _ in cols) + " |", "|---" * (len(cols) + 1) + "|"]
+    stats = {}
     for r in runs:
-        if r.summary is None or not r.series:
+        if not r.series or (WINDOW is None and r.summary is None):
             note(f"{r.label}: no summary.json; not in table.md")
             continue
-        st = r.summary["steady_state"]
-        p = read_csv(os.path.join(r.path, "profile.csv"))
+        st = r.summary["steady_state"] if WINDOW is None else window_stats(r)
+        stats[r.label] = st
+        own = r.own_window() and r.summary is not None
+        p = read_csv(os.path.join(r.path, "profile.csv")) if own else {}
         cells = []
         for name, key in cols:
             if key is not None:
@@ -767,7 +871,8 @@ def table(runs, out):
                 digits = 1 if key.startswith("theta") else 3 if key in ("coordination", "fabric_deviator") else 4
                 cells.append(f"{m:.{digits}f} ± {e:.{digits}f}")
             elif name == "window γ":
-                cells.append(f"{r.config.get('steady_from', float('nan')):g}–{r.series['strain'][-1]:.2f}")
+                lo = WINDOW[0] if WINDOW is not None else r.config.get("steady_from", float("nan"))
+                cells.append(f"{lo:g}–{r.series['strain'][-1]:.2f}")
             elif name == "fabric anisotropy":
                 # (F_1 − F_2)/(F_1 + F_2) of the mean tensor, frame-free.
                 f = [(st.get(k) or {}).get("mean") for k in ("fabric_xx", "fabric_xy", "fabric_yy")]
@@ -777,7 +882,7 @@ def table(runs, out):
                 fxx, fxy, fyy = f
                 cells.append(f"{np.hypot(fxx - fyy, 2.0 * fxy) / (fxx + fyy):.3f}")
             elif name == "band (h)":
-                band = r.summary.get("shear_band") or {}
+                band = (r.summary.get("shear_band") or {}) if own else {}
                 cells.append(f"{band['width']:.2f}" if "width" in band else "—")
             elif name == "⟨abs Δθ⟩/Δγ":
                 cells.append(f"{np.mean(p['rotation_per_strain']):.3f}" if p else "—")
@@ -786,6 +891,7 @@ def table(runs, out):
             else:
                 cells.append(f"{r.series['mean_rotation'][-1]:.3f}" if "mean_rotation" in r.series else "—")
         lines.append(f"| {r.label} | " + " | ".join(cells) + " |")
+    lines += group_lines(runs, stats, [c for c in cols if c[1] is not None])
     lines += micro_tables(runs)
     lines += layer_tables(runs)
     path = os.path.join(out, "table.md")
@@ -815,27 +921,46 @@ def main():
     ap.add_argument("runs", nargs="+", metavar="LABEL=RUN_DIR")
     ap.add_argument("--smooth", type=int, default=25, help="running-mean window, samples")
     ap.add_argument("--format", default="svg", choices=["svg", "png", "pdf"], help="figure file type")
+    ap.add_argument("--window", nargs=2, type=float, metavar=("LO", "HI"),
+                    help="compare every run over LO ≤ γ ≤ HI, series cut at HI (see above)")
+    ap.add_argument("--figures", help="comma-separated outputs to write (default: all)")
     a = ap.parse_args()
-    global FORMAT
+    global FORMAT, WINDOW
     FORMAT = a.format
+    WINDOW = tuple(a.window) if a.window else None
+    n = a.smooth
+    outputs = [
+        ("macro", lambda: macro(runs, a.out, n)),                 # Fig 4, 6
+        ("coordination", lambda: coordination(runs, a.out, n)),   # Fig 5
+        ("branch", lambda: branch(runs, a.out)),                  # Fig 7
+        ("orientation", lambda: orientation(runs, a.out)),        # Fig 8
+        ("deviators", lambda: deviators(runs, a.out, n)),         # Fig 9
+        ("quotients", lambda: quotients(runs, a.out, n)),         # Fig 10
+        ("directions", lambda: directions(runs, a.out, n)),       # Fig 11
+        ("grains", lambda: grains(runs, a.out)),                  # grains coloured by θ^p
+        ("forcechains", lambda: forcechains(runs, a.out)),        # Fig 12
+        ("profile", lambda: profile(runs, a.out)),                # Fig 13
+        ("rotation", lambda: rotation(runs, a.out, n)),           # Fig 14
+        ("rotation_pdf", lambda: rotation_pdf(runs, a.out)),      # Fig 15
+        ("table", lambda: table(runs, a.out)),
+    ]
+    # Outputs drawn from series.csv alone; the others come from histograms, profiles and
+    # end states over each run's own window, which --window cannot cut.
+    series_only = {"macro", "coordination", "deviators", "quotients", "directions", "rotation", "table"}
+    names = [k for k, _ in outputs]
+    if a.figures:
+        wanted = a.figures.split(",")
+        unknown = [w for w in wanted if w not in names]
+        if unknown:
+            raise SystemExit(f"--figures: unknown {', '.join(unknown)} (known: {', '.join(names)})")
+    else:
+        wanted = [k for k in names if WINDOW is None or k in series_only]
+    if WINDOW is not None and set(wanted) - series_only:
+        raise SystemExit(f"--window: {', '.join(sorted(set(wanted) - series_only))} need each run's own window; "
+                         f"with --window only {', '.join(k for k in names if k in series_only)}")
     os.makedirs(a.out, exist_ok=True)
     runs = runs_from(a.runs)
-    n = a.smooth
-    written = [
-        macro(runs, a.out, n),           # Fig 4, 6
-        coordination(runs, a.out, n),    # Fig 5
-        branch(runs, a.out),             # Fig 7
-        orientation(runs, a.out),        # Fig 8
-        deviators(runs, a.out, n),       # Fig 9
-        quotients(runs, a.out, n),       # Fig 10
-        directions(runs, a.out, n),      # Fig 11
-        grains(runs, a.out),             # grains coloured by θ^p
-        forcechains(runs, a.out),        # Fig 12
-        profile(runs, a.out),            # Fig 13
-        rotation(runs, a.out, n),        # Fig 14
-        rotation_pdf(runs, a.out),       # Fig 15
-        table(runs, a.out),
-    ]
+    written = [f() for k, f in outputs if k in wanted]
     for w in written:
         if w:
             print("wrote " + w)
