@@ -377,10 +377,12 @@ def long_axis(v):
 
 
 def find_packing(run):
-    """The start packing named in config.toml, looked for from the cwd and the run's parents."""
+    """The start packing named in config.toml, looked for from the cwd and the run's parents;
+    for a run that made its sample itself, the RUN/packing.json it kept."""
     rel = run.config.get("packing")
     if not rel:
-        return None
+        own = os.path.join(run.path, "packing.json")
+        return own if os.path.exists(own) else None
     base = os.path.abspath(run.path)
     for _ in range(5):
         cand = os.path.join(base, rel)
