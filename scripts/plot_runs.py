@@ -47,7 +47,8 @@ Line style follows the paper: solid for λ = 1, dashed for elongated grains (λ 
 config.toml `aspect`); one colour per run.
 
 What is drawn, exactly:
-- Series curves are running means over `--smooth` samples (default 25) of the raw columns
+- Series curves are running means over `--smooth` samples (default 25), or over
+  `--smooth-strain` DG of strain in every run, of the raw columns
   (angles: running mean of the doubled angle as a unit vector); nothing else is done.
 - Polar figures: the histogram densities of the CSV (θ^p is axial: each bin also at
   θ + 180°); the dashed circle is the maximum of the drawn density (as in the paper);
@@ -94,6 +95,7 @@ from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
 
 FORMAT = "svg"
 WINDOW = None  # (LO, HI) of --window, or None: each run's own steady window
+SMOOTH_STRAIN = None  # --smooth-strain: the running mean's width in γ, or None: --smooth samples
 NOTED = set()
 
 
@@ -162,6 +164,12 @@ class Run:
 
     def style(self):
         return "-" if self.config.get("aspect", 1.0) == 1.0 else "--"
+
+    def smooth_n(self, n):
+        """The running mean's width in samples: n, or --smooth-strain over the run's sample spacing."""
+        if SMOOTH_STRAIN is None or len(self.series.get("strain", [])) < 2:
+            return n
+        return max(1, int(round(SMOOTH_STRAIN / np.median(np.diff(self.series["strain"])))))
 
     def steady_rows(self):
         """Mask of the series rows in the steady window (strain ≥ steady_from, or --window)."""
@@ -232,7 +240,8 @@ def series_panels(runs, out, n, name, panels, legend_loc="best"):
             y = r.col(key, name)
             if y is None:
                 continue
-            ax.plot(smooth(r.series["strain"], n), smooth(y, n), r.style(), color=f"C{i}", lw=1, label=r.label)
+            k = r.smooth_n(n)
+            ax.plot(smooth(r.series["strain"], k), smooth(y, k), r.style(), color=f"C{i}", lw=1, label=r.label)
             drawn = True
         ax.set_ylabel(ylabel)
         if ax.has_data():
@@ -287,7 +296,8 @@ def directions(runs, out, n):
             y = r.col(key, "directions")
             if y is None:
                 continue
-            ax.plot(smooth(r.series["strain"], n), smooth_angle(y, n), ".", ms=2, color=f"C{i}", label=r.label)
+            k = r.smooth_n(n)
+            ax.plot(smooth(r.series["strain"], k), smooth_angle(y, k), ".", ms=2, color=f"C{i}", label=r.label)
             drawn = True
         ax.set_ylabel(rf"$\theta_{{{sym}}}$ (°)")
         ax.set_ylim(0, 180)
@@ -926,9 +936,12 @@ def main():
     ap.add_argument("--window", nargs=2, type=float, metavar=("LO", "HI"),
                     help="compare every run over LO ≤ γ ≤ HI, series cut at HI (see above)")
     ap.add_argument("--figures", help="comma-separated outputs to write (default: all)")
+    ap.add_argument("--smooth-strain", type=float, metavar="DG",
+                    help="running mean over DG of strain in every run (runs sampled at different spacings)")
     a = ap.parse_args()
-    global FORMAT, WINDOW
+    global FORMAT, WINDOW, SMOOTH_STRAIN
     FORMAT = a.format
+    SMOOTH_STRAIN = a.smooth_strain
     WINDOW = tuple(a.window) if a.window else None
     n = a.smooth
     outputs = [
