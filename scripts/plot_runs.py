@@ -5,7 +5,7 @@ figure of Peña, García-Rojo & Herrmann, Granular Matter 9 (2007).
 Usage (one command regenerates every figure; docs/figures/README.md has the exact ones):
   pip install matplotlib numpy
   python3 scripts/plot_runs.py OUT LABEL=RUN_DIR [LABEL=RUN_DIR ...] [--smooth N] [--format svg|png|pdf]
-                               [--window LO HI] [--figures macro,coordination,...,table]
+                               [--window LO HI] [--smooth-strain DG] [--figures macro,...,table]
 
 Reads the output directories of `polydem shear` (columns in the README's output section):
 series.csv, summary.json, config.toml, profile.csv, rotation_pdf.csv, polar_branch.csv,
@@ -696,6 +696,13 @@ def axial_mean(deg):
     return np.rad2deg(0.5 * np.arctan2(np.sin(two).mean(), np.cos(two).mean())) % 180.0
 
 
+def axial_unwrapped(deg):
+    """The axial mean of angles and the angles unwrapped to within ±90° of it (so that an
+    ordinary spread or block error of them is the axial one)."""
+    m = axial_mean(deg)
+    return m, m + np.mod(np.asarray(deg) - m + 90.0, 180.0) - 90.0
+
+
 def layer_grid(r):
     """layers.csv as {column: array [sample, layer]} with the sample strains, or None."""
     d = read_csv(os.path.join(r.path, "layers.csv"))
@@ -799,8 +806,7 @@ def window_stats(r):
         if len(x) == 0:
             continue
         if key.startswith("theta"):
-            m = axial_mean(x)
-            x = m + np.mod(x - m + 90.0, 180.0) - 90.0
+            m, x = axial_unwrapped(x)
         else:
             m = float(x.mean())
         out[key] = {"mean": m, "error": block_error(x)}
@@ -835,8 +841,7 @@ def group_lines(runs, stats, cols):
                 continue
             means = np.array([x["mean"] for x in v])
             if key.startswith("theta"):
-                c = axial_mean(means)
-                means = c + np.mod(means - c + 90.0, 180.0) - 90.0
+                _, means = axial_unwrapped(means)
             digits = 1 if key.startswith("theta") else 3
             err = np.nanmean([x["error"] for x in v])
             cells.append(f"{means.mean():.{digits}f} ± {means.std(ddof=1):.{digits}f} [{err:.{digits}f}]")
@@ -866,7 +871,10 @@ def table(runs, out):
     lines = ["| run | " + " | ".join(c for c, _ in cols) + " |", "|---" * (len(cols) + 1) + "|"]
     stats = {}
     for r in runs:
-        if not r.series or (WINDOW is None and r.summary is None):
+        if not r.series:
+            note(f"{r.label}: no series rows; not in table.md")
+            continue
+        if WINDOW is None and r.summary is None:
             note(f"{r.label}: no summary.json; not in table.md")
             continue
         st = r.summary["steady_state"] if WINDOW is None else window_stats(r)
