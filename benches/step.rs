@@ -1,27 +1,29 @@
-//! Throughput of the time step, in particle-steps per second (medians of repeated runs), of
-//! the fast engine and of the reference pipeline (the ECS systems, i.e. the step as it was
-//! before the engine), measured side by side in one run:
+//! Throughput of the time step, in particle-steps per second (medians of repeated runs),
+//! measured side by side in one run:
 //!
 //! * `dense`: a dense packing of 1500 Voronoi grains (every cell enlarged by 0.2 %, so each
 //!   grain overlaps all its neighbours), periodic in x, no walls;
 //! * `shear`: the shear phase of the shipped packing `data/packing-iso-1500-s1.json` in the
 //!   paper's cell (walls at ±v/2, μ = 0.5), measuring every 80 steps as the default run does,
 //!   and without measurements;
-//! * `sweep`: the dense packing at 1 500, 6 000, 24 000 and 96 000 grains, engine only, each
-//!   size in its own process so its peak resident memory per grain can be read.
+//! * `compose`: the shipped packing's grains alone, and composed into experiments — with a
+//!   pair hook that changes nothing, with a per-step body-force system that adds 0 N, inside
+//!   a `WallBox` with velocity-driven walls, and with stress-servo walls — each against the
+//!   grains alone;
+//! * `sweep`: the dense packing at 1 500, 6 000, 24 000 and 96 000 grains, each size in its
+//!   own process so its peak resident memory per grain can be read.
 //!
-//! Run: `cargo bench --bench step` (all parts) or `BENCH=shear cargo bench --bench step`;
-//! `REPEATS` (default 5) sets the repetitions per median; `REFERENCE=0` leaves the reference
-//! pipeline out (quick runs).
+//! Run: `cargo bench --bench step` (all parts) or `BENCH=compose cargo bench --bench step`;
+//! `REPEATS` (default 5) sets the repetitions per median.
 
-use polydem::engine::Pipeline;
+use polydem::experiment::{Drive, WallBox, spawn_packing};
 use polydem::measure::MeasureEvery;
 use polydem::prelude::*;
 use polydem::sample::{Packing, TessellationParams, tessellate};
 use polydem::shear::{ShearConfig, build_shear_cell_with};
 use std::time::Instant;
 
-fn dense(n: usize, threads: usize, pipeline: Pipeline) -> Simulation {
+fn dense(n: usize, threads: usize) -> Simulation {
     let (nx, ny) = lattice(n);
     let tp = TessellationParams { n_grains: nx * ny, width_d: nx as f64, height_d: ny as f64, ..Default::default() };
     let t = tessellate(&tp).expect("tessellation");
@@ -32,7 +34,6 @@ fn dense(n: usize, threads: usize, pipeline: Pipeline) -> Simulation {
         ..SimParams::default()
     };
     let mut b = SimulationBuilder::new(params);
-    b.pipeline(pipeline);
     for poly in &t.cells {
         let c = polygon_centroid(&poly.vertices);
         let v: Vec<DVec2> = poly.vertices.iter().map(|p| c + (*p - c) * 1.002).collect();
@@ -47,11 +48,11 @@ fn lattice(n: usize) -> (usize, usize) {
     (n.div_ceil(ny), ny)
 }
 
-fn shear(threads: usize, pipeline: Pipeline, measure: bool) -> Simulation {
+fn shear(threads: usize, measure: bool) -> Simulation {
     let packing =
         Packing::read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/packing-iso-1500-s1.json")).expect("packing");
     let cfg = ShearConfig { threads, ..ShearConfig::default() };
-    let mut c = build_shear_cell_with(&cfg, &packing, pipeline).expect("cell");
+    let mut c = build_shear_cell_with(&cfg, &packing, SimulationBuilder::new).expect("cell");
     let v = cfg.velocity;
     c.sim.world.get_mut::<Wall>(c.top).unwrap().x = AxisControl::Velocity(-0.5 * v);
     c.sim.world.get_mut::<Wall>(c.bottom).unwrap().x = AxisControl::Velocity(0.5 * v);
@@ -97,9 +98,59 @@ fn rate(mut make: impl FnMut() -> Simulation, warm: u64, steps: u64, chunk: u64,
     (rates[rates.len() / 2], grains)
 }
 
-/// The reference measurement, unless `REFERENCE=0` (engine only, for quick runs).
-fn reference(f: impl FnOnce() -> (f64, usize)) -> (f64, usize) {
-    if std::env::var("REFERENCE").is_ok_and(|v| v == "0") { (f64::NAN, 0) } else { f() }
+/// What the grains of the shipped packing are composed into (`compose`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Composition {
+    Alone,
+    Hook,
+    BodySystem,
+    VelocityBox,
+    ServoBox,
+}
+
+/// A pair hook that changes nothing (it subtracts 0 N).
+struct NoOpHook;
+
+impl PairHook for NoOpHook {
+    fn modify(&self, c: &mut ContactMut, _: &Kinematics) {
+        c.normal -= 0.0;
+    }
+}
+
+/// A per-step body force of 0 N on every free grain.
+fn zero_body_force(mut engine: ResMut<Engine>) {
+    for mut g in engine.grains_mut().filter(|g| g.is_free()) {
+        g.add_force(DVec2::ZERO);
+    }
+}
+
+/// The shipped packing's grains, shaken (0.1 m/s in a direction per grain), in `c`.
+fn composed(threads: usize, c: Composition) -> Simulation {
+    let packing =
+        Packing::read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/packing-iso-1500-s1.json")).expect("packing");
+    let mut b = SimulationBuilder::new(SimParams { threads, background_damping: 12.0, ..SimParams::default() });
+    for (k, e) in spawn_packing(&mut b, &packing).into_iter().enumerate() {
+        b.world.get_mut::<Velocity>(e).unwrap().0 = DVec2::from_angle(k as f64) * 0.1;
+    }
+    let size = DVec2::new(packing.domain.width, packing.domain.height);
+    let walls = WallBox::around(DVec2::ZERO, size).thickness(0.5 * packing.mean_diameter);
+    match c {
+        Composition::Alone => {}
+        Composition::Hook => {
+            b.add_pair_hook(NoOpHook);
+        }
+        Composition::BodySystem => {
+            b.add_systems(zero_body_force.in_set(ForceSystems::Body));
+        }
+        Composition::VelocityBox => {
+            walls.sides(Drive::Velocity(0.0)).ends(Drive::Velocity(0.0)).spawn(&mut b);
+        }
+        Composition::ServoBox => {
+            let servo = Drive::Stress { sigma: 1.6e5, relax_speed: 5.0 };
+            walls.sides(servo).ends(servo).spawn(&mut b);
+        }
+    }
+    b.build().expect("builds")
 }
 
 fn peak_rss_kb() -> f64 {
@@ -119,45 +170,51 @@ fn main() {
         let threads: usize = args[k + 2].parse().unwrap();
         // The same steps at every size (the packing relaxes as it runs, so the workload
         // changes with time, not with N): past the first detections, then 300 timed.
-        let (r, grains) = rate(|| dense(n, threads, Pipeline::Auto), 100, 300, 300, 3);
+        let (r, grains) = rate(|| dense(n, threads), 100, 300, 300, 3);
         println!("{grains} {threads} {r:.6e} {:.3}", peak_rss_kb() * 1024.0 / grains as f64);
         return;
     }
-    // One run of the shear phase, for profilers: `--profile-shear STEPS THREADS [reference]`.
+    // One run of the shear phase, for profilers: `--profile-shear STEPS THREADS`.
     if let Some(k) = args.iter().position(|a| a == "--profile-shear") {
         let steps: u64 = args[k + 1].parse().unwrap();
         let threads: usize = args[k + 2].parse().unwrap();
-        let pipeline =
-            if args.get(k + 3).is_some_and(|a| a == "reference") { Pipeline::Reference } else { Pipeline::Auto };
-        let (r, _) = rate(|| shear(threads, pipeline, true), 0, steps, 80, 1);
+        let (r, _) = rate(|| shear(threads, true), 0, steps, 80, 1);
         println!("{r:.4e} particle-steps/s");
         return;
     }
-    let parts = std::env::var("BENCH").unwrap_or_else(|_| "dense,shear,sweep".into());
+    let parts = std::env::var("BENCH").unwrap_or_else(|_| "dense,shear,compose,sweep".into());
     let repeats: usize = std::env::var("REPEATS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
-    println!("| case | threads | engine (M p-s/s) | reference (M p-s/s) | engine / reference |");
-    println!("|---|---|---|---|---|");
-    let row = |case: &str, threads: usize, e: f64, r: f64| {
-        println!("| {case} | {threads} | {:.2} | {:.2} | {:.1} |", e / 1e6, r / 1e6, e / r);
-    };
+    println!("| case | threads | M particle-steps/s |");
+    println!("|---|---|---|");
+    let row = |case: &str, threads: usize, e: f64| println!("| {case} | {threads} | {:.2} |", e / 1e6);
     if parts.contains("dense") {
         for threads in [1, 2] {
-            let (e, _) = rate(|| dense(1500, threads, Pipeline::Auto), 5, 2000, 2000, repeats);
-            let (r, _) = reference(|| rate(|| dense(1500, threads, Pipeline::Reference), 5, 300, 300, repeats));
-            row("dense 1500", threads, e, r);
+            row("dense 1500", threads, rate(|| dense(1500, threads), 5, 2000, 2000, repeats).0);
         }
     }
     if parts.contains("shear") {
         for threads in [1, 2] {
-            let (e, _) = rate(|| shear(threads, Pipeline::Auto, true), 500, 6000, 80, repeats);
-            let (r, _) = reference(|| rate(|| shear(threads, Pipeline::Reference, true), 500, 1000, 80, repeats));
-            row("shear, sampling every 80", threads, e, r);
-            let (e, _) = rate(|| shear(threads, Pipeline::Auto, false), 500, 6000, 6000, repeats);
-            let (r, _) = reference(|| rate(|| shear(threads, Pipeline::Reference, false), 500, 1000, 1000, repeats));
-            row("shear, no sampling", threads, e, r);
+            row("shear, sampling every 80", threads, rate(|| shear(threads, true), 500, 6000, 80, repeats).0);
+            row("shear, no sampling", threads, rate(|| shear(threads, false), 500, 6000, 6000, repeats).0);
             if std::env::var("SYNC_ONLY").is_ok() {
-                let (e, _) = rate(|| shear(threads, Pipeline::Auto, false), 500, 6000, 80, repeats);
-                row("shear, run(80) calls, no sampling", threads, e, f64::NAN);
+                row(
+                    "shear, run(80) calls, no sampling",
+                    threads,
+                    rate(|| shear(threads, false), 500, 6000, 80, repeats).0,
+                );
+            }
+        }
+    }
+    if parts.contains("compose") {
+        println!();
+        println!("| composition | threads | M particle-steps/s | / grains alone |");
+        println!("|---|---|---|---|");
+        use Composition::*;
+        for threads in [1, 2] {
+            let alone = rate(|| composed(threads, Alone), 5, 3000, 3000, repeats).0;
+            for c in [Alone, Hook, BodySystem, VelocityBox, ServoBox] {
+                let r = if c == Alone { alone } else { rate(|| composed(threads, c), 5, 3000, 3000, repeats).0 };
+                println!("| {c:?} | {threads} | {:.2} | {:.2} |", r / 1e6, r / alone);
             }
         }
     }

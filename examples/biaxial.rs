@@ -5,8 +5,8 @@
 //! file.
 //!
 //! `cargo run --release --example biaxial -- [PACKING] [OUT.csv]`
-use polydem::experiment::{BoxMeasure, BoxStressPlugin, Drive, Pair, Series, SeriesPlugin, Stage, StageEnd};
-use polydem::experiment::{WallBox, spawn_packing};
+use polydem::experiment::{BoxMeasure, BoxStressPlugin, Drive, Series, SeriesPlugin, Stage, StageEnd};
+use polydem::experiment::{WallBox, WallPair, spawn_packing};
 use polydem::prelude::*;
 use polydem::sample::Packing;
 
@@ -42,7 +42,7 @@ pub fn biaxial(packing: &Packing, csv: &str, p: f64, rate: f64, end: f64) -> Res
     };
     let consolidated = Stage::new("consolidate").check_every(1000).max_steps(200_000).run(&mut sim, at_rest);
     let height = walls.state(&sim.world).height;
-    walls.drive(&mut sim.world, Pair::Ends, Drive::Velocity(0.5 * rate * height));
+    walls.drive(&mut sim.world, WallPair::Ends, Drive::Velocity(0.5 * rate * height));
     let compressed = |s: &mut Simulation| s.world.resource::<BoxMeasure>().strain_y() >= end;
     Ok((consolidated, Stage::new("compress").check_every(200).progress(true, n).run(&mut sim, compressed)))
 }

@@ -1,11 +1,11 @@
-//! A user-defined force law added with one line of schedule code: cohesion.
+//! A user's force law as a pair hook, run inside the engine's pair loop: cohesion.
 //!
 //! Two squares (area-equivalent diameter 1 mm) meet face to face at 4 mm/s with the
 //! paper's contact law. Without cohesion the contact lasts one collision time
 //! `t_c = π/ω ≈ 8 µs` and they bounce apart (restitution ≈ 0.98). With an attractive
 //! normal force `c |S|` per contact (c in N/m, |S| the contact-line length) added in
 //! `ForceSystems::Modify`, they are caught: they oscillate about the overlap
-//! `δ_c = c|S|/k_n` for many periods.
+//! `δ_c = c|S|/k_n` for many periods. The hook is one `impl` and one line of setup.
 //!
 //! This naive cohesion is not a model to use for real work: a force pair applied at one
 //! point (the overlap centroid) with zero net normal force has no restoring moment, so
@@ -17,14 +17,12 @@
 use polydem::prelude::*;
 
 /// Cohesion per unit contact-line length, N/m.
-#[derive(Resource)]
 struct Cohesion(f64);
 
 /// The user's law: subtract `c |S|` from every contact's normal force.
-fn cohesion(c: Res<Cohesion>, mut contacts: Query<(&ContactGeometry, &mut ContactForce)>) {
-    for (g, mut f) in &mut contacts {
-        let pull = c.0 * g.chord_length;
-        f.normal -= pull;
+impl PairHook for Cohesion {
+    fn modify(&self, contact: &mut ContactMut, _: &Kinematics) {
+        contact.normal -= self.0 * contact.geometry.chord_length;
     }
 }
 
@@ -48,8 +46,7 @@ fn collide(cohesion_per_length: Option<f64>, horizon: f64) -> Outcome {
     let left = b.spawn_grain(square().translated(DVec2::new(-0.501 * s, 0.0)).with_velocity(DVec2::new(v0, 0.0)));
     let right = b.spawn_grain(square().translated(DVec2::new(0.501 * s, 0.0)).with_velocity(DVec2::new(-v0, 0.0)));
     if let Some(c) = cohesion_per_length {
-        b.world.insert_resource(Cohesion(c));
-        b.add_systems(cohesion.in_set(ForceSystems::Modify)); // ← the one line
+        b.add_pair_hook(Cohesion(c)); // ← the one line
     }
     let mut sim = b.build().expect("schedule builds");
     let dt = sim.clock().dt;

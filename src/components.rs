@@ -153,7 +153,7 @@ impl Wall {
     }
 }
 
-/// A stress servo on one axis of a wall ([`crate::systems::walls::stress_servo`], every
+/// A stress servo on one axis of a wall (the engine's servo stage, every
 /// step, before the walls' equations of motion): the wall's applied force on the axis of
 /// `inward` becomes
 ///

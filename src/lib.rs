@@ -3,19 +3,27 @@
 //! Two-dimensional discrete-element simulation of convex polygonal grains on an ECS
 //! (bevy_ecs), after Peña, García-Rojo & Herrmann, *Granular Matter* 9 (2007).
 //!
-//! * Grains, contacts and walls are entities ([`components`]).
-//! * One run of the [`schedule::Step`] schedule is one time step; its systems sit in the
-//!   set ladder of [`schedule`] (First, Predict, Boundary, Detection, Forces, Correct,
-//!   Measure, Output, Last).
-//! * The contact law is three small traits ([`laws`]); the paper's area law is the default.
+//! * Grains, contacts and walls are entities ([`components`]): the model between `run`
+//!   calls, and what measurements, recorders and checkpoints read.
+//! * One run of the [`schedule::Step`] schedule is one time step; its stages are systems over
+//!   the engine's dense state ([`engine`]) in the set ladder of [`schedule`], whose sets are
+//!   the hook points for a user's systems.
+//! * The contact law is any [`laws::ContactModel`], run inside the pair loop; the paper's
+//!   area law is the default. Per-contact user code is a pair hook ([`engine::hooks`]).
 //! * Units are SI throughout, two-dimensional: m, kg, s, N; density kg/m², stress N/m.
 //!
-//! ## Adding a system
+//! ## Adding to the step
 //! ```no_run
 //! use polydem::prelude::*;
-//! fn my_law(mut contacts: Query<&mut ContactForce>) { /* … */ }
+//! /// Cohesion per unit contact-line length, N/m.
+//! struct Cohesion(f64);
+//! impl PairHook for Cohesion {
+//!     fn modify(&self, c: &mut ContactMut, _: &Kinematics) {
+//!         c.normal -= self.0 * c.geometry.chord_length;
+//!     }
+//! }
 //! let mut b = SimulationBuilder::new(SimParams::default());
-//! b.add_systems(my_law.in_set(ForceSystems::Modify));
+//! b.add_pair_hook(Cohesion(5e4));
 //! ```
 #![warn(missing_docs)]
 // `!(x > 0.0)` is how the parameter checks reject NaN along with the out-of-range values.
@@ -54,6 +62,7 @@ pub mod systems;
 pub mod prelude {
     pub use crate::components::*;
     pub use crate::diagnostics::Diagnostics;
+    pub use crate::engine::{ContactMut, Engine, PairHook, views::GrainMut};
     pub use crate::geometry::*;
     pub use crate::laws::*;
     pub use crate::params::*;
@@ -61,6 +70,12 @@ pub mod prelude {
     pub use crate::simulation::{BuildError, Plugin, Simulation, SimulationBuilder, critical_time};
     pub use crate::spawn::GrainSpec;
     pub use crate::tables::*;
+    /// The ECS crate, so a user's `#[derive(Resource)]` and `#[derive(Component)]` expand
+    /// without a dependency of their own on `bevy_ecs`.
+    pub use bevy_ecs;
     pub use bevy_ecs::prelude::*;
     pub use glam::DVec2;
 }
+
+/// The ECS crate polydem is built on (`bevy_ecs`), at the version polydem uses.
+pub use bevy_ecs as ecs;

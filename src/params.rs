@@ -67,6 +67,12 @@ impl Materials {
     pub fn get(&self, id: u16) -> Material {
         self.0.get(id as usize).copied().unwrap_or_default()
     }
+
+    /// The material of a contact between materials `a` and `b`: the material itself when
+    /// they are equal, else [`Material::combine`].
+    pub fn pair(&self, a: u16, b: u16) -> Material {
+        if a == b { self.get(a) } else { Material::combine(&self.get(a), &self.get(b)) }
+    }
 }
 
 /// Which time integrator advances the grains.

@@ -2,41 +2,47 @@
 //!
 //! ```no_run
 //! use polydem::prelude::*;
+//!
+//! /// A user's body force: a drag towards the origin, N per m.
+//! #[derive(Resource)]
+//! struct Tether(f64);
+//!
+//! fn tether(k: Res<Tether>, mut engine: ResMut<Engine>) {
+//!     for mut g in engine.grains_mut().filter(|g| g.is_free()) {
+//!         let f = -k.0 * g.position();
+//!         g.add_force(f);
+//!     }
+//! }
+//!
 //! let mut b = SimulationBuilder::new(SimParams::default());
-//! let g = b.spawn_grain(GrainSpec::new(regular_polygon(6, 5e-4, 0.0).vertices));
-//! // A user's system, one line:
-//! b.add_systems((|| {}).in_set(ForceSystems::Modify));
+//! b.spawn_grain(GrainSpec::new(regular_polygon(6, 5e-4, 0.0).vertices));
+//! b.world.insert_resource(Tether(10.0));
+//! b.add_systems(tether.in_set(ForceSystems::Body));
 //! let mut sim = b.build().expect("valid schedule");
 //! sim.run(100);
 //! ```
 
+use bevy_ecs::component::ComponentId;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleConfigs};
-use bevy_ecs::system::ScheduleSystem;
+use bevy_ecs::system::{ScheduleSystem, SystemAccess};
 use std::any::{Any, TypeId};
 
-pub use crate::engine::Pipeline;
 use crate::params::{Clock, Materials, SimParams};
-use crate::schedule::{Step, configure_ladder};
+use crate::schedule::{Cadence, Step, configure_ladder, sync_every};
 use crate::spawn::GrainSpec;
-use crate::systems::plugins::{default_plugins, step_plugin_types};
 use crate::{components::*, diagnostics::Diagnostics};
 
 /// A unit of setup: adds systems and resources to the builder.
 pub trait Plugin: Any + Send + Sync {
     /// Add this plugin's systems and resources.
     fn build(&self, builder: &mut SimulationBuilder);
-
-    /// Whether this plugin's systems read or change the world only at synchronisation points:
-    /// under [`measure_due`](crate::measure::measure_due), at intervals listed in
-    /// [`SyncPoints`](crate::engine::SyncPoints), or not at all during a step. Then the fast
-    /// engine may run the step ([`crate::engine`]); a plugin that returns `false` (the
-    /// default) makes the simulation run the reference pipeline, whose components are exact
-    /// in every step.
-    fn runs_at_sync_points(&self) -> bool {
-        false
-    }
 }
+
+/// The set every system added with [`SimulationBuilder::add_systems`] is in: per-step systems,
+/// whose access `build()` checks.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct PerStep;
 
 /// Why a simulation could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -50,41 +56,41 @@ pub enum BuildError {
     /// A parameter is out of range.
     #[error("bad parameter: {0}")]
     Parameter(String),
+    /// A per-step system reads grain, wall or contact components (or the tables the engine
+    /// fills at synchronisations), which hold the last synchronisation's state in between.
+    #[error(
+        "system `{0}` runs every step but reads {1}, which the engine writes only at \
+         synchronisation steps: work on the engine's views in a per-step system (`ResMut<Engine>`: \
+         `grains_mut`, `wall_mut`; a `PairHook` for contacts), or run it at a cadence with \
+         `SimulationBuilder::at`"
+    )]
+    StaleAccess(String, String),
 }
 
 /// Builds a [`Simulation`]: grains, walls, plugins and extra systems.
 pub struct SimulationBuilder {
     /// The world being populated.
     pub world: World,
-    /// The step schedule being assembled.
-    pub schedule: Schedule,
     /// Parameters (moved into the world as a resource by [`SimulationBuilder::build`]).
     pub params: SimParams,
+    schedule: Schedule,
     plugins: Vec<Box<dyn Plugin>>,
     deny_ambiguities: bool,
     next_id: u32,
-    user_systems: bool,
-    pipeline: Pipeline,
+    /// The contact stage chosen with `contact_model` (taken by the step plugin).
+    pub(crate) contact_stage: Option<SystemConfigs>,
 }
 
 impl SimulationBuilder {
-    /// A builder with the default plugins and the default material.
-    pub fn new(params: SimParams) -> Self {
+    /// A builder with no plugins (no step at all) and the default material: for a step of
+    /// one's own. [`SimulationBuilder::new`] adds the default plugins.
+    pub fn bare(params: SimParams) -> Self {
         let mut world = World::new();
         world.insert_resource(Materials(vec![crate::params::Material::default()]));
         world.init_resource::<Diagnostics>();
         let mut schedule = Schedule::new(Step);
         configure_ladder(&mut schedule);
-        Self {
-            world,
-            schedule,
-            params,
-            plugins: default_plugins(),
-            deny_ambiguities: false,
-            next_id: 0,
-            user_systems: false,
-            pipeline: Pipeline::Auto,
-        }
+        Self { world, schedule, params, plugins: Vec::new(), deny_ambiguities: false, next_id: 0, contact_stage: None }
     }
 
     /// Replace the material table (grains refer to it by [`MaterialId`]).
@@ -93,15 +99,15 @@ impl SimulationBuilder {
         self
     }
 
-    /// Use this contact law instead of the paper's.
-    pub fn contact_law(&mut self, law: crate::laws::ContactLaw) -> &mut Self {
-        self.world.insert_resource(law);
-        self
-    }
-
     /// Append a plugin.
     pub fn add_plugin(&mut self, p: impl Plugin) -> &mut Self {
         self.plugins.push(Box::new(p));
+        self
+    }
+
+    /// Append a boxed plugin.
+    pub fn add_boxed_plugin(&mut self, p: Box<dyn Plugin>) -> &mut Self {
+        self.plugins.push(p);
         self
     }
 
@@ -128,37 +134,44 @@ impl SimulationBuilder {
         self
     }
 
-    /// Add systems to the step schedule (give each a set, e.g. `.in_set(ForceSystems::Modify)`).
-    /// A simulation with systems added here runs the reference pipeline, whose components
-    /// are exact in every step (see [`crate::engine`]).
+    /// Add per-step systems (give each a set, e.g. `.in_set(ForceSystems::Body)`). They
+    /// run in every step over resources and the engine's views ([`crate::engine::views`]);
+    /// `build()` refuses one that reads grain, wall or contact components
+    /// ([`BuildError::StaleAccess`]): those run at a cadence ([`SimulationBuilder::at`]).
     pub fn add_systems<M>(&mut self, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) -> &mut Self {
-        self.schedule.add_systems(systems);
-        self.user_systems = true;
+        self.schedule.add_systems(systems.in_set(PerStep));
         self
     }
 
-    /// Choose the implementation of the step ([`Pipeline::Auto`] by default).
-    pub fn pipeline(&mut self, p: Pipeline) -> &mut Self {
-        self.pipeline = p;
-        self
-    }
-
-    /// Whether the fast engine can run this simulation's step: [`Pipeline::Auto`], the
-    /// default step plugins, the paper's law, no user systems, only plugins that run at
-    /// synchronisation points, and a period at least twice the list's reach.
-    fn engine_suits(&mut self, plugins: &[Box<dyn Plugin>]) -> bool {
-        if self.pipeline != Pipeline::Auto || self.user_systems {
-            return false;
+    /// Add systems that run at `cadence` (give each a set, e.g. `.in_set(MeasureSystems::Compute)`);
+    /// the engine writes the ECS in exactly those steps, so they may read any component.
+    pub fn at<M>(&mut self, cadence: Cadence, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) -> &mut Self {
+        match cadence {
+            Cadence::Every(n) => {
+                sync_every(&mut self.world, n);
+                self.schedule.add_systems(systems.run_if(crate::experiment::every(n)));
+            }
+            Cadence::Measurements => {
+                self.schedule.add_systems(systems.run_if(crate::measure::measure_due));
+            }
+            Cadence::Synchronised => {
+                self.schedule.add_systems(systems.run_if(crate::engine::synchronised));
+            }
         }
-        let steps = step_plugin_types();
-        let ids: Vec<TypeId> = plugins.iter().map(|p| (**p).type_id()).collect();
-        let all_steps = steps.iter().all(|t| ids.iter().filter(|i| *i == t).count() == 1);
-        let others_sync =
-            plugins.iter().filter(|p| !steps.contains(&(***p).type_id())).all(|p| p.runs_at_sync_points());
-        let law_default = self.world.get_resource::<crate::laws::ContactLaw>().is_none_or(|l| {
-            (l.normal.name(), l.tangential.name(), l.damping.name()) == ("area", "coulomb_spring", "viscous")
-        });
-        all_steps && others_sync && law_default && crate::engine::fits_period(&mut self.world, &self.params)
+        self
+    }
+
+    /// Add the step's own systems (the step plugin's stages), unchecked.
+    pub(crate) fn add_stage_systems<M>(&mut self, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) -> &mut Self {
+        self.schedule.add_systems(systems);
+        self
+    }
+
+    /// Add a pair hook: user code run for every contact inside the pair loop, after the law
+    /// ([`crate::engine::hooks`]). Hooks run in the order they are added.
+    pub fn add_pair_hook(&mut self, hook: impl crate::engine::PairHook) -> &mut Self {
+        self.world.get_resource_or_insert_with(crate::engine::PairHooks::default).push(hook);
+        self
     }
 
     /// Make execution-order ambiguities a build error (tests do this).
@@ -195,7 +208,7 @@ impl SimulationBuilder {
         w
     }
 
-    /// Install the plugins, derive Δt, and check the schedule.
+    /// Install the plugins, derive Δt, and check the schedule and the per-step systems.
     pub fn build(mut self) -> Result<Simulation, BuildError> {
         let p = &self.params;
         if p.dt_fraction <= 0.0 || p.dt_fraction > 0.5 || !p.dt_fraction.is_finite() {
@@ -215,16 +228,15 @@ impl SimulationBuilder {
             Some(dt) => dt,
             None => critical_time(&mut self.world).ok_or(BuildError::NoTimeStep)? * self.params.dt_fraction,
         };
-        let plugins = std::mem::take(&mut self.plugins);
-        let fast = self.engine_suits(&plugins);
-        let steps = step_plugin_types();
-        for plugin in &plugins {
-            if !(fast && steps.contains(&(**plugin).type_id())) {
-                plugin.build(&mut self);
-            }
+        for plugin in std::mem::take(&mut self.plugins) {
+            plugin.build(&mut self);
         }
-        if fast {
-            crate::engine::EnginePlugin.build(&mut self);
+        let engine = self.world.contains_resource::<crate::engine::Engine>();
+        if engine && let Some(limit) = crate::engine::narrowest_period(&mut self.world, &self.params) {
+            return Err(BuildError::Parameter(format!(
+                "periodic width = {} m must exceed {limit:.6e} m, twice the neighbour list's reach (two of the largest grains and the skin)",
+                self.params.periodic_x.map_or(0.0, |p| p.width)
+            )));
         }
         self.world.insert_resource(self.params.clone());
         self.world.insert_resource(Clock { dt, step: 0, time: 0.0 });
@@ -236,6 +248,9 @@ impl SimulationBuilder {
         if let Err(e) = self.schedule.initialize(&mut self.world) {
             return Err(BuildError::Schedule(e.to_string(self.schedule.graph(), &self.world)));
         }
+        if engine {
+            check_per_step_access(&self.schedule, &mut self.world)?;
+        }
         let threads = if self.params.threads == 0 {
             std::thread::available_parallelism().map_or(1, |n| n.get())
         } else {
@@ -245,8 +260,61 @@ impl SimulationBuilder {
             .num_threads(threads)
             .build()
             .map_err(|e| BuildError::Parameter(format!("thread pool: {e}")))?;
-        Ok(Simulation { world: self.world, schedule: self.schedule, pool, threads, fast })
+        Ok(Simulation { world: self.world, schedule: self.schedule, pool, threads, engine })
     }
+}
+
+/// The components and tables the engine writes only at synchronisation steps, by name.
+fn mirrored(world: &mut World) -> Vec<(ComponentId, &'static str)> {
+    macro_rules! ids {
+        ($($t:ty),*) => { vec![$((world.register_component::<$t>(), stringify!($t))),*] };
+    }
+    use crate::tables::{ContactIndex, ForceAccumulator, GrainTable};
+    ids!(
+        Position,
+        Angle,
+        Velocity,
+        AngularVelocity,
+        GearHistory,
+        ImageCount,
+        Force,
+        Torque,
+        Wall,
+        StressServo,
+        Contact,
+        ContactPair,
+        ContactGeometry,
+        TangentialSpring,
+        ContactForce,
+        GrainTable,
+        ForceAccumulator,
+        ContactIndex
+    )
+}
+
+/// Refuse a per-step system that reads what the engine writes only at synchronisations.
+fn check_per_step_access(schedule: &Schedule, world: &mut World) -> Result<(), BuildError> {
+    let Ok(per_step) = schedule.graph().systems_in_set(PerStep.intern()) else { return Ok(()) };
+    let mirrored = mirrored(world);
+    let Ok(systems) = schedule.systems_with_access() else { return Ok(()) };
+    for (key, s) in systems {
+        if !per_step.contains(&key) {
+            continue;
+        }
+        let read = match s.access() {
+            SystemAccess::None => None,
+            SystemAccess::Exclusive => Some("the whole world (an exclusive system)".to_string()),
+            SystemAccess::Shared(set) => {
+                let access = set.combined_access();
+                let names: Vec<&str> = mirrored.iter().filter(|(id, _)| access.has_read(*id)).map(|m| m.1).collect();
+                (!names.is_empty()).then(|| names.join(", "))
+            }
+        };
+        if let Some(what) = read {
+            return Err(BuildError::StaleAccess(s.system().name().to_string(), what));
+        }
+    }
+    Ok(())
 }
 
 /// Collision time `t_c = π/ω`, `ω = sqrt(k_n/m_eff)`, of the stiffest pair: the largest
@@ -267,11 +335,10 @@ pub fn critical_time(world: &mut World) -> Option<f64> {
 pub struct Simulation {
     /// All entities and resources.
     pub world: World,
-    /// The step schedule.
-    pub schedule: Schedule,
+    schedule: Schedule,
     pool: rayon::ThreadPool,
     threads: usize,
-    fast: bool,
+    engine: bool,
 }
 
 impl Simulation {
@@ -298,9 +365,10 @@ impl Simulation {
         });
     }
 
-    /// Which implementation runs the step: `"engine"` (fast) or `"reference"`.
+    /// What runs the step: `"engine"` (the default step plugin), or `"bare"` (a builder's
+    /// own step on [`SimulationBuilder::bare`]).
     pub fn pipeline_name(&self) -> &'static str {
-        if self.fast { "engine" } else { "reference" }
+        if self.engine { "engine" } else { "bare" }
     }
 
     /// The clock (Δt, step, time).

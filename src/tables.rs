@@ -1,18 +1,14 @@
-//! Contiguous per-grain and per-pair storage shared by the detection and force systems.
-//!
-//! Each step the grains' state is gathered once into [`GrainTable`] (dense slots, in the
-//! deterministic query order), so the broad phase, narrow phase and force law read flat
-//! arrays instead of chasing entities. Buffers are reused: a step allocates nothing once
-//! the sizes have settled.
+//! Dense per-grain tables the measurements read, written by the engine at synchronisation
+//! steps: [`GrainTable`] (the predicted state the contacts were computed from, in slot
+//! order), [`ForceAccumulator`] (each grain's contact force sum), and [`ContactIndex`]
+//! (grain pair → contact entity).
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
-use crate::geometry::Overlap;
-
-/// The grains' state in dense slots, rebuilt each step by the prepare system.
+/// The grains' state in dense slots, written at every synchronisation step.
 #[derive(Resource, Default, Debug)]
 pub struct GrainTable {
     /// Entity of each slot.
@@ -81,25 +77,6 @@ impl GrainTable {
     }
 }
 
-/// A pair of grains whose bounding boxes overlap (broad-phase output).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CandidatePair {
-    /// Slot of the grain with the smaller id.
-    pub i: u32,
-    /// Slot of the other grain.
-    pub j: u32,
-    /// Periodic shift to add to `j`'s coordinates, m (x only; zero when not periodic).
-    pub shift_x: f64,
-}
-
-/// Broad-phase output, in a deterministic order. A replacement broad phase writes here.
-#[derive(Resource, Default, Debug)]
-pub struct CandidatePairs(pub Vec<CandidatePair>);
-
-/// Narrow-phase output: for each candidate pair (same index), its overlap if any.
-#[derive(Resource, Default, Debug)]
-pub struct NarrowResults(pub Vec<Option<Overlap>>);
-
 /// Hasher for the contact index keys (already well-mixed pair ids): a multiply-shift.
 #[derive(Default, Clone, Copy)]
 pub struct PairHasher(u64);
@@ -130,8 +107,8 @@ pub fn pair_key(id_a: u32, id_b: u32) -> u64 {
 #[derive(Resource, Default, Debug)]
 pub struct ContactIndex(pub HashMap<u64, Entity, BuildHasherDefault<PairHasher>>);
 
-/// Per-slot sums of contact forces and torques for this step, written to the grains'
-/// [`crate::components::Force`] and [`crate::components::Torque`] in `ForceSystems::Post`.
+/// Per-slot sums of the contact forces and torques of the last synchronised step (the
+/// grains' [`crate::components::Force`] adds their body forces).
 #[derive(Resource, Default, Debug)]
 pub struct ForceAccumulator {
     /// Force per slot, N.

@@ -1,10 +1,5 @@
-//! The systems of a step, grouped by stage. Each uses only the public core API, the same
-//! one a user's own system gets; [`plugins`] adds them to the schedule.
+//! The step's systems and the default plugins, over the engine's stages in
+//! [`crate::engine`]: [`step`] the systems, [`plugins`] where they go in the ladder.
 
-pub mod boundary;
-pub mod clock;
-pub mod detection;
-pub mod forces;
-pub mod integrate;
 pub mod plugins;
-pub mod walls;
+pub mod step;

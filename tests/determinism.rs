@@ -4,10 +4,10 @@ use crate::common::*;
 use polydem::prelude::*;
 
 fn run(threads: usize, seed: u64) -> u64 {
-    run_with(threads, seed, polydem::engine::Pipeline::Auto)
+    run_with(threads, seed, SimulationBuilder::new)
 }
 
-fn run_with(threads: usize, seed: u64, pipeline: polydem::engine::Pipeline) -> u64 {
+fn run_with(threads: usize, seed: u64, builder: fn(SimParams) -> SimulationBuilder) -> u64 {
     let width = 12.0 * 1.0 * D;
     let params = SimParams {
         threads,
@@ -15,8 +15,7 @@ fn run_with(threads: usize, seed: u64, pipeline: polydem::engine::Pipeline) -> u
         background_damping: 12.0,
         ..SimParams::default()
     };
-    let mut b = SimulationBuilder::new(params);
-    b.pipeline(pipeline);
+    let mut b = builder(params);
     let mut rng = Rng(seed);
     let grains = lattice_packing(&mut b, &mut rng, 12, 8, 1.0);
     for e in grains {
@@ -38,15 +37,17 @@ fn seeded_run_is_bit_identical_at_one_and_two_threads() {
     assert_ne!(one, run(2, 6));
 }
 
-/// The state hashes of `run(1, 5)` with the engine and with the reference pipeline, pinned
-/// when first computed (2026-12-16). Equal hashes at 1 and 2 threads cannot see a change of
+/// The state hashes of `run(1, 5)` with the engine and with the oracle (`tests/oracle`, the
+/// reference pipeline's systems moved out of the product unchanged in their arithmetic),
+/// pinned when first computed (2026-12-16; the oracle's on 2026-12-18, when its pairs came
+/// from a brute-force search instead of the cell list, which changed the order of its
+/// contacts and so the last bits of its sums). Equal hashes at 1 and 2 threads cannot see a change of
 /// the physics that hits both alike; these constants can. Change them only with a change
 /// meant to change results, and say why in the commit.
-const GOLDEN_STATE_HASH: [u64; 2] = [0x39376dd4e9786b2c, 0x61c46bc58c943f59];
+const GOLDEN_STATE_HASH: [u64; 2] = [0x39376dd4e9786b2c, 0x1963e185251e2809];
 
 #[test]
 fn seeded_run_reproduces_the_pinned_golden_state_hashes() {
-    use polydem::engine::Pipeline;
-    let h = [run_with(1, 5, Pipeline::Auto), run_with(1, 5, Pipeline::Reference)];
+    let h = [run_with(1, 5, SimulationBuilder::new), run_with(1, 5, crate::oracle::builder)];
     assert_eq!(h, GOLDEN_STATE_HASH, "state hashes {:#018x} {:#018x}", h[0], h[1]);
 }

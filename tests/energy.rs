@@ -56,7 +56,7 @@ fn walls_work_equals_the_grains_energy_budget_in_a_sheared_cell() {
         ..ShearConfig::default()
     };
     let o = run_shear(&cfg, &packing, &dir, false).expect("run");
-    assert_eq!(o.pipeline, "reference");
+    assert_eq!(o.pipeline, "engine");
     let text = std::fs::read_to_string(dir.join("energy.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();

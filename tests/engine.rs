@@ -1,5 +1,5 @@
-//! The fast engine against the reference pipeline (the ECS systems of the default plugins),
-//! and the engine's own invariances.
+//! The engine against the oracle (`tests/oracle`: brute-force pairs, a full clip of every
+//! pair in every step, plain ECS systems), and the engine's own invariances.
 //!
 //! * Same forces on the same state: on the shipped dense 1500-grain packing as a shear cell,
 //!   fresh and after 3000 steps of shear (contacts with tangential springs, sliding
@@ -12,7 +12,7 @@
 //!   separated pairs whose gap cannot have closed, and keeping a contact's crossing edges
 //!   while they must hold change no bit of the state.
 
-use polydem::engine::{Engine, Pipeline};
+use polydem::engine::Engine;
 use polydem::prelude::*;
 use polydem::sample::Packing;
 use polydem::shear::{ShearCell, ShearConfig, build_shear_cell_with};
@@ -23,9 +23,10 @@ fn shipped() -> Packing {
     Packing::read(concat!(env!("CARGO_MANIFEST_DIR"), "/data/packing-iso-1500-s1.json")).expect("shipped packing")
 }
 
-fn cell(pipeline: Pipeline, threads: usize) -> ShearCell {
+fn cell(oracle: bool, threads: usize) -> ShearCell {
     let cfg = ShearConfig { threads, ..ShearConfig::default() };
-    let mut c = build_shear_cell_with(&cfg, &shipped(), pipeline).expect("cell");
+    let builder = if oracle { crate::oracle::builder } else { SimulationBuilder::new };
+    let mut c = build_shear_cell_with(&cfg, &shipped(), builder).expect("cell");
     // Shear at the default speed: top wall at −v/2, bottom at +v/2.
     let v = cfg.velocity;
     c.sim.world.get_mut::<Wall>(c.top).unwrap().x = AxisControl::Velocity(-0.5 * v);
@@ -63,10 +64,10 @@ fn force_difference(a: &mut ShearCell, b: &mut ShearCell) -> (f64, f64, f64) {
 }
 
 #[test]
-fn engine_gives_the_reference_forces_on_the_dense_and_the_sheared_packing() {
-    let mut reference = cell(Pipeline::Reference, 2);
-    let mut fast = cell(Pipeline::Auto, 2);
-    assert_eq!(reference.sim.pipeline_name(), "reference");
+fn engine_gives_the_oracle_forces_on_the_dense_and_the_sheared_packing() {
+    let mut reference = cell(true, 2);
+    let mut fast = cell(false, 2);
+    assert_eq!(reference.sim.pipeline_name(), "bare");
     assert_eq!(fast.sim.pipeline_name(), "engine");
     // Dense packing, fresh: one step each from the same state.
     reference.sim.step();
@@ -76,7 +77,7 @@ fn engine_gives_the_reference_forces_on_the_dense_and_the_sheared_packing() {
     assert!(df < 1e-10 && dt < 1e-10, "fresh: {df:e} {dt:e}");
     assert_eq!(reference.sim.contact_count(), fast.sim.contact_count());
 
-    // Sheared: 3000 reference steps (springs loaded, some contacts sliding), then the same
+    // Sheared: 3000 oracle steps (springs loaded, some contacts sliding), then the same
     // state in both, one step each.
     reference.sim.run(3000);
     copy_state(&mut reference, &mut fast);
@@ -113,7 +114,7 @@ fn sheared_hash(threads: usize, skin: f64, chunks: &[u64]) -> (u64, u64) {
 }
 
 fn sheared_hash_with(threads: usize, skin: f64, chunks: &[u64], skip: bool, reuse: bool) -> (u64, u64) {
-    let mut c = cell(Pipeline::Auto, threads);
+    let mut c = cell(false, threads);
     let mut e = c.sim.world.resource_mut::<Engine>();
     (e.skin_fraction, e.skip_separated, e.reuse_crossings) = (skin, skip, reuse);
     for n in chunks {
@@ -137,4 +138,98 @@ fn engine_state_does_not_depend_on_skin_run_calls_or_threads() {
     assert_eq!(base, one_thread, "the thread count changed the state");
     assert_eq!(base, every_pair_tested, "skipping separated pairs changed the state");
     assert_eq!(base, crossings_rediscovered, "keeping the crossing edges changed the state");
+}
+
+/// Cohesion per unit contact-line length, N/m (the example's hook).
+struct Cohesion(f64);
+
+impl PairHook for Cohesion {
+    fn modify(&self, c: &mut ContactMut, _: &Kinematics) {
+        c.normal -= self.0 * c.geometry.chord_length;
+    }
+}
+
+/// 144 shaken grains in a box whose side walls are stress servos and whose ends move in,
+/// with a cohesion hook and the energy ledger, on the engine or on the oracle.
+fn servo_box(oracle: bool) -> Simulation {
+    use polydem::experiment::{Drive, WallBox};
+    use polydem::measure::energy::{EnergyLedger, EnergyPlugin};
+    let params = SimParams { background_damping: 50.0, ..SimParams::default() };
+    let mut b = if oracle { crate::oracle::builder(params) } else { SimulationBuilder::new(params) };
+    let mut rng = crate::common::Rng(11);
+    let grains = crate::common::lattice_packing(&mut b, &mut rng, 12, 12, 0.9);
+    for (k, e) in grains.into_iter().enumerate() {
+        b.world.get_mut::<Velocity>(e).unwrap().0 = DVec2::from_angle(k as f64) * 0.2;
+    }
+    let d = crate::common::D;
+    let (lo, hi) = (DVec2::splat(-0.25 * d), DVec2::splat((12.0 * 0.9 + 0.25) * d));
+    WallBox::around(lo, hi)
+        .thickness(0.5 * d)
+        .sides(Drive::Stress { sigma: 1.6e5, relax_speed: 0.5 })
+        .ends(Drive::Velocity(0.02))
+        .spawn(&mut b);
+    if oracle {
+        b.world.get_resource_or_insert_with(crate::oracle::OracleHooks::default).0.push(Box::new(Cohesion(2e4)));
+        b.world.init_resource::<EnergyLedger>();
+        b.add_systems(crate::oracle::account_energy.in_set(ForceSystems::Observe));
+    } else {
+        b.add_pair_hook(Cohesion(2e4));
+        b.add_plugin(EnergyPlugin);
+    }
+    b.build().expect("box")
+}
+
+#[test]
+fn engine_gives_the_oracle_forces_and_energy_in_a_servo_box_with_a_cohesion_hook() {
+    use polydem::measure::energy::EnergyLedger;
+    let (mut oracle, mut engine) = (servo_box(true), servo_box(false));
+    assert_eq!((oracle.pipeline_name(), engine.pipeline_name()), ("bare", "engine"));
+    let forces = |s: &mut Simulation| -> HashMap<u32, (DVec2, f64)> {
+        s.world.query::<(&ParticleId, &Force, &Torque)>().iter(&s.world).map(|(i, f, t)| (i.0, (f.0, t.0))).collect()
+    };
+    for steps in [1u64, 399] {
+        oracle.run(steps);
+        engine.run(steps);
+        let (fa, fb) = (forces(&mut oracle), forces(&mut engine));
+        let f_max = fa.values().map(|(f, _)| f.length()).fold(0.0, f64::max);
+        let df = fa.iter().map(|(id, (f, _))| (*f - fb[id].0).length()).fold(0.0, f64::max);
+        let dt = fa.iter().map(|(id, (_, t))| (t - fb[id].1).abs()).fold(0.0, f64::max);
+        eprintln!(
+            "servo box after {} steps: |ΔF|/F_max = {:.2e}, |ΔT|/(F_max d) = {:.2e}",
+            oracle.clock().step,
+            df / f_max,
+            dt / (f_max * crate::common::D)
+        );
+        assert!(
+            df < 1e-10 * f_max && dt < 1e-10 * f_max * crate::common::D,
+            "forces differ: {df:e} {dt:e} of {f_max:e}"
+        );
+        assert_eq!(oracle.contact_count(), engine.contact_count());
+        let wall_x = |s: &mut Simulation| {
+            let mut v: Vec<(u32, f64)> = s
+                .world
+                .query_filtered::<(&ParticleId, &Position), With<WallMember>>()
+                .iter(&s.world)
+                .map(|(i, x)| (i.0, x.0.x))
+                .collect();
+            v.sort_by_key(|r| r.0);
+            v
+        };
+        let (wa, wb) = (wall_x(&mut oracle), wall_x(&mut engine));
+        assert!(
+            wa.iter().zip(&wb).all(|(a, b)| (a.1 - b.1).abs() < 1e-12 * crate::common::D),
+            "walls {wa:?} vs {wb:?}"
+        );
+    }
+    // The servo moved the side walls, the cohesion held contacts, the ledger saw work.
+    let (la, lb) = (*oracle.world.resource::<EnergyLedger>(), *engine.world.resource::<EnergyLedger>());
+    let terms = |l: &EnergyLedger| {
+        [l.wall_work, l.normal_dashpot, l.tangential_dashpot, l.sliding, l.background, l.contact_work]
+    };
+    let scale = terms(&la).iter().map(|x| x.abs()).fold(0.0, f64::max);
+    eprintln!("ledger terms: oracle {:?}\n              engine {:?}", terms(&la), terms(&lb));
+    assert!(la.wall_work != 0.0 && la.normal_dashpot > 0.0 && la.background > 0.0);
+    for (a, b) in terms(&la).iter().zip(terms(&lb)) {
+        assert!((a - b).abs() < 1e-9 * scale, "ledger term {a:e} vs {b:e} (largest {scale:e})");
+    }
 }

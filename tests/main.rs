@@ -2,6 +2,7 @@
 //! stated value (an analytic result, a conservation law, or an independent computation).
 
 mod common;
+mod oracle;
 
 mod bad_input;
 mod biaxial;

@@ -1,5 +1,5 @@
-//! The periodic boundary in x: wrapping with image counters, and the cell list against a
-//! brute-force minimum-image pair search.
+//! The periodic boundary in x: wrapping with image counters, and the engine's neighbour list
+//! against the oracle's brute-force minimum-image pair search.
 
 use crate::common::*;
 use polydem::prelude::*;
@@ -32,37 +32,13 @@ fn image_counter_keeps_the_unwrapped_displacement_across_the_seam() {
     }
 }
 
-/// Every pair by minimum image, no cell list.
-fn all_pairs_min_image(table: Res<GrainTable>, params: Res<SimParams>, mut pairs: ResMut<CandidatePairs>) {
-    let p = params.periodic_x.expect("periodic test");
-    pairs.0.clear();
-    for a in 0..table.len() {
-        for b in a + 1..table.len() {
-            let (i, j) = if table.id[a] < table.id[b] { (a, b) } else { (b, a) };
-            let shift_x = p.min_image_shift(table.position[i].x, table.position[j].x);
-            pairs.0.push(CandidatePair { i: i as u32, j: j as u32, shift_x });
-        }
-    }
-}
-
-struct BruteForcePeriodic;
-
-impl Plugin for BruteForcePeriodic {
-    fn build(&self, b: &mut SimulationBuilder) {
-        b.schedule.add_systems(all_pairs_min_image.in_set(DetectionSystems::Broad));
-    }
-}
-
 fn periodic_packing(brute: bool) -> Simulation {
     let (nx, ny, spacing) = (9, 6, 0.8);
     let width = nx as f64 * spacing * D;
     let params = SimParams { periodic_x: Some(PeriodicX { x_min: 0.0, width }), ..SimParams::default() };
-    let mut b = SimulationBuilder::new(params);
+    let mut b = if brute { crate::oracle::builder(params) } else { SimulationBuilder::new(params) };
     let mut rng = Rng(17);
     lattice_packing(&mut b, &mut rng, nx, ny, spacing);
-    if brute {
-        b.replace_plugin::<polydem::systems::plugins::CellListBroadPhasePlugin>(BruteForcePeriodic);
-    }
     b.build().unwrap()
 }
 

@@ -25,11 +25,15 @@ fn loose(n: usize, w: f64, h: f64, aspect: f64, orientation: Orientation, seed: 
 
 #[test]
 fn compression_of_an_agitated_frictionless_packing_ends_by_frictional_relaxation() {
-    // 300 grains, 20 × 15 d, seed 2: the frictionless packing held every wall pressure
-    // within 0.1 % of p with E_kin/(N p d²) between 2e-5 and 1.5e-4 for 2.7e5+ steps, so the
-    // 1e-6 criterion alone ran to the 3e6 step limit. With the relaxation it must end with
-    // the full criterion met: pressures within 1 %, E_kin/(N p d²) ≤ 1e-6.
-    let cp = CompressParams { threads: 1, ..CompressParams::default() };
+    // 300 grains, 20 × 15 d, seed 2. On the old reference pipeline this frictionless packing
+    // held every wall pressure within 0.1 % of p with E_kin/(N p d²) between 2e-5 and 1.5e-4
+    // for 2.7e5+ steps; on the engine (another order of the force sums, so another chaotic
+    // trajectory) it meets the 1e-6 criterion alone after 127 500 steps, its pressures never
+    // within 1 % while E_kin is above it. Asked for E_kin/(N p d²) ≤ 1e-8, below the floor of
+    // frictionless agitation (module documentation of `compression::run`), it must take the
+    // relaxation and end with the full criterion met: pressures within 1 %, E_kin ≤ 1e-8.
+    let mut cp = CompressParams { threads: 1, ..CompressParams::default() };
+    cp.stop.kinetic_tolerance = 1e-8;
     let g = generate(&loose(300, 20.0, 15.0, 1.0, Orientation::Iso, 2), &cp).expect("the compression ends");
     let c = &g.compressed;
     eprintln!(

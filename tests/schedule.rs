@@ -1,9 +1,9 @@
-//! The schedule: no ambiguities in the default ladder (and the check can fail), and a
-//! replaced stage (a user's brute-force broad phase) gives the same physics.
+//! The schedule: no ambiguities in the default ladder (and the check can fail); `build()`
+//! refuses a per-step system that would read the components between synchronisations, and
+//! accepts the same system at a cadence, where it sees the state of its step.
 
 use crate::common::*;
 use polydem::prelude::*;
-use polydem::systems::plugins::CellListBroadPhasePlugin;
 
 #[test]
 fn default_schedule_has_no_ambiguities() {
@@ -17,78 +17,84 @@ fn default_schedule_has_no_ambiguities() {
     }
 }
 
-fn second_force_writer(mut q: Query<&mut Force>) {
+fn push_up(mut engine: ResMut<Engine>) {
+    engine.grains_mut().for_each(|mut g| g.add_force(DVec2::new(0.0, 1e-9)));
+}
+
+fn push_down(mut engine: ResMut<Engine>) {
+    engine.grains_mut().for_each(|mut g| g.add_force(DVec2::new(0.0, -1e-9)));
+}
+
+#[test]
+fn ambiguity_detection_catches_two_unordered_body_forces() {
+    let mut b = SimulationBuilder::new(SimParams::default());
+    b.spawn_grain(GrainSpec::new(square(D)));
+    b.add_systems((push_up, push_down).in_set(ForceSystems::Body));
+    b.deny_ambiguities(true);
+    assert!(matches!(b.build(), Err(BuildError::Schedule(_))));
+    // Ordered, the same two are fine.
+    let mut b = SimulationBuilder::new(SimParams::default());
+    b.spawn_grain(GrainSpec::new(square(D)));
+    b.add_systems((push_up, push_down).chain().in_set(ForceSystems::Body));
+    b.deny_ambiguities(true);
+    assert!(b.build().is_ok());
+}
+
+fn stale_force_writer(mut q: Query<&mut Force>) {
     for mut f in &mut q {
         f.0.y += 0.0;
     }
 }
 
-#[test]
-fn ambiguity_detection_catches_an_unordered_writer() {
-    let mut b = SimulationBuilder::new(SimParams::default());
-    b.spawn_grain(GrainSpec::new(square(D)));
-    b.add_systems(second_force_writer.in_set(ForceSystems::Body));
-    b.deny_ambiguities(true);
-    assert!(matches!(b.build(), Err(BuildError::Schedule(_))));
+fn whole_world(_: &mut World) {}
+
+/// Velocities seen at every 7th step.
+#[derive(Resource, Default)]
+struct Seen(Vec<(u64, f64)>);
+
+fn note_velocity(clock: Res<Clock>, q: Query<&Velocity>, mut seen: ResMut<Seen>) {
+    seen.0.extend(q.iter().map(|v| (clock.step, v.0.y)));
 }
 
-/// A user's broad phase: every pair, bounding boxes not even checked. Writes the same
-/// resource in the same set as the cell list.
-fn all_pairs(table: Res<GrainTable>, mut pairs: ResMut<CandidatePairs>) {
-    pairs.0.clear();
-    for i in 0..table.len() {
-        for j in i + 1..table.len() {
-            let (i, j) = if table.id[i] < table.id[j] { (i, j) } else { (j, i) };
-            pairs.0.push(CandidatePair { i: i as u32, j: j as u32, shift_x: 0.0 });
+#[test]
+fn build_refuses_a_per_step_system_that_reads_components_and_takes_it_at_a_cadence() {
+    for exclusive in [false, true] {
+        let mut b = SimulationBuilder::new(SimParams::default());
+        b.spawn_grain(GrainSpec::new(square(D)));
+        if exclusive {
+            b.add_systems(whole_world.in_set(ForceSystems::Body));
+        } else {
+            b.add_systems(stale_force_writer.in_set(ForceSystems::Body));
+        }
+        match b.build() {
+            Err(BuildError::StaleAccess(system, what)) => {
+                assert!(system.contains(if exclusive { "whole_world" } else { "stale_force_writer" }), "{system}");
+                assert!(what.contains(if exclusive { "exclusive" } else { "Force" }), "{what}");
+            }
+            Err(e) => panic!("wrong error: {e}"),
+            Ok(_) => panic!("a per-step system reading components was accepted"),
         }
     }
-}
-
-struct AllPairsPlugin;
-
-impl Plugin for AllPairsPlugin {
-    fn build(&self, b: &mut SimulationBuilder) {
-        b.schedule.add_systems(all_pairs.in_set(DetectionSystems::Broad));
-    }
-}
-
-fn packed(replace: bool) -> Simulation {
-    let mut b = SimulationBuilder::new(SimParams::default());
-    let mut rng = Rng(3);
-    lattice_packing(&mut b, &mut rng, 8, 8, 0.85);
-    if replace {
-        b.replace_plugin::<CellListBroadPhasePlugin>(AllPairsPlugin);
-    }
-    b.deny_ambiguities(true);
-    b.build().unwrap()
-}
-
-#[test]
-fn replaced_broad_phase_finds_the_same_contacts_and_forces() {
-    let mut a = packed(false);
-    let mut b = packed(true);
-    a.step();
-    b.step();
-    assert_eq!(a.contact_count(), b.contact_count());
-    assert!(a.contact_count() > 50, "{} contacts", a.contact_count());
-    for _ in 0..200 {
-        a.step();
-        b.step();
-    }
-    assert_eq!(a.contact_count(), b.contact_count());
-    let ka = a.kinetic_energy();
-    let kb = b.kinetic_energy();
-    // Same contacts; only the order of summation may differ: round-off level.
-    assert!((ka - kb).abs() <= 1e-9 * ka.max(f64::MIN_POSITIVE), "{ka} vs {kb}");
-    // Grain by grain: the same positions to round-off (1e-9 D after 201 steps).
-    let positions = |s: &mut Simulation| {
-        let mut v: Vec<(u32, DVec2)> =
-            s.world.query::<(&ParticleId, &Position)>().iter(&s.world).map(|(i, x)| (i.0, x.0)).collect();
-        v.sort_by_key(|r| r.0);
-        v
+    // At a cadence the same kind of system runs in exactly the synchronised steps and sees
+    // their state: the velocities a simulation has after `run(7)`, `run(7)`, … (whose ends are
+    // synchronised), bit for bit.
+    let falling = |cadence: bool| {
+        let mut b = SimulationBuilder::new(SimParams { gravity: DVec2::new(0.0, -9.81), ..SimParams::default() });
+        b.spawn_grain(GrainSpec::new(square(D)));
+        b.world.init_resource::<Seen>();
+        if cadence {
+            b.at(Cadence::Every(7), note_velocity.in_set(MeasureSystems::Compute));
+        }
+        b.build().expect("a cadence system may read components")
     };
-    let (pa, pb) = (positions(&mut a), positions(&mut b));
-    assert_eq!(pa.len(), pb.len());
-    let worst = pa.iter().zip(&pb).map(|(x, y)| (x.1 - y.1).length()).fold(0.0, f64::max);
-    assert!(worst <= 1e-9 * D, "largest position difference {worst} m");
+    let mut sim = falling(true);
+    sim.run(30);
+    let seen = sim.world.resource::<Seen>().0.clone();
+    assert_eq!(seen.iter().map(|s| s.0).collect::<Vec<_>>(), [7, 14, 21, 28]);
+    let mut plain = falling(false);
+    for (step, vy) in seen {
+        plain.run(7);
+        let v = plain.world.query::<&Velocity>().single(&plain.world).unwrap().0.y;
+        assert!(v < 0.0 && v.to_bits() == vy.to_bits(), "step {step}: v_y {vy} seen, {v} after run");
+    }
 }

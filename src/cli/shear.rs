@@ -82,8 +82,8 @@ pub struct ShearArgs {
     /// Background damping ν_b, s⁻¹ [default 12, the paper's].
     #[arg(long)]
     pub background_damping: Option<f64>,
-    /// Keep the energy balance and write OUT/energy.csv at every sample (the run takes the
-    /// reference pipeline, several times slower).
+    /// Keep the energy balance and write OUT/energy.csv at every sample (tallied in every
+    /// step inside the step's loops).
     #[arg(long)]
     pub energy: bool,
     /// Wall-clock minutes between checkpoints (OUT/checkpoint.cbor), fractions allowed;

@@ -1,8 +1,8 @@
 //! The compression's wall servo and damping: four walls of a [`WallBox`](crate::experiment::WallBox),
-//! each a stress servo ([`StressServo`]) at the target pressure, with the inward speed of
+//! each a stress servo ([`StressServo`](crate::components::StressServo)) at the target pressure, with the inward speed of
 //! the servo's damping term chosen box-wide, and the affine damping of the grains.
 //!
-//! **Load.** The generic servo ([`crate::systems::walls::stress_servo`]) sets each wall's
+//! **Load.** The engine's stress servo (its servo stage) sets each wall's
 //! applied force, along its inward normal, to
 //!
 //! ```text
@@ -36,23 +36,24 @@
 //! N·s/m) that makes the wall a pressure servo (overdamped wall–packing mode) instead of
 //! a mass on a spring ringing against the packing; it vanishes at rest.
 //!
-//! **Affine damping.** [`affine_damping`] (in `ForceSystems::Body`, after the core's
-//! body forces) adds `−m ν (v − v_aff(x))` and `−I ν ω` to every free grain, with
+//! **Affine damping.** [`affine_damping`] (in `ForceSystems::Body`, after the contact sums
+//! and the built-in body forces) adds `−m ν (v − v_aff(x))` and `−I ν ω` to every free grain, with
 //! `v_aff` the homogeneous deformation of the box implied by the walls' velocities
 //! (`v_aff,x = ū_x + ε̇_x (x − x̄)`, `ε̇_x = (u_right − u_left)/width`, same in y). It
 //! damps the grains' motion relative to the box's deformation without dragging the
 //! homogeneous compaction itself, and vanishes when the grains and the walls are at rest.
-//! Its rate lives in [`AffineDamping`] (0 = off).
+//! Its rate lives in [`AffineDamping`] (0 = off). Both systems work on the engine's views
+//! of the step ([`crate::engine::views`]).
 //!
 //! **Pressure readout.** [`BoxWalls::state`] gives the inner faces and each wall's pressure
-//! `P = −F_contacts · n_in / L` from [`Wall::force`] (the contact forces only: the applied
+//! `P = −F_contacts · n_in / L` from [`Wall::force`](crate::components::Wall::force) (the contact forces only: the applied
 //! force and the damping are not in it).
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
+use crate::engine::Engine;
 use crate::experiment::wall_box::{BoxWalls, INWARD, side_lengths};
-use crate::prelude::*;
 
 /// The speed in the wall damping term (see the module documentation).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -79,46 +80,32 @@ pub struct AffineDamping(pub f64);
 
 /// Damp every free grain's velocity relative to the box's homogeneous deformation (see
 /// the module documentation).
-#[allow(clippy::type_complexity)]
-pub fn affine_damping(
-    rate: Res<AffineDamping>,
-    walls: Res<BoxWalls>,
-    w: Query<&Wall>,
-    members: Query<&Position, With<WallMember>>,
-    mut grains: Query<
-        (&mut Force, &mut Torque, &Position, &Velocity, &AngularVelocity, &Mass, &MomentOfInertia),
-        Without<WallMember>,
-    >,
-) {
+pub fn affine_damping(rate: Res<AffineDamping>, walls: Res<BoxWalls>, mut engine: ResMut<Engine>) {
     let nu = rate.0;
     if nu == 0.0 {
         return;
     }
-    let f = walls.faces_with(|e| members.get(e).map_or(DVec2::ZERO, |p| p.0));
+    let f = walls.faces_with(|e| engine.position_of(e).unwrap_or(DVec2::ZERO));
     let ids = walls.walls();
-    let u = |k: usize| w.get(ids[k]).map_or(DVec2::ZERO, |w| w.velocity);
+    let u = |k: usize| engine.wall(ids[k]).map_or(DVec2::ZERO, |w| w.velocity);
     let centre = DVec2::new(0.5 * (f[0] + f[1]), 0.5 * (f[2] + f[3]));
     let mean = DVec2::new(0.5 * (u(0).x + u(1).x), 0.5 * (u(2).y + u(3).y));
     let rate_xy = DVec2::new((u(1).x - u(0).x) / (f[1] - f[0]), (u(3).y - u(2).y) / (f[3] - f[2]));
-    for (mut force, mut torque, x, v, om, m, i) in &mut grains {
-        let v_aff = mean + rate_xy * (x.0 - centre);
-        force.0 -= m.0 * nu * (v.0 - v_aff);
-        torque.0 -= i.0 * nu * om.0;
+    for mut g in engine.grains_mut().filter(|g| g.is_free()) {
+        let v_aff = mean + rate_xy * (g.position() - centre);
+        let (force, torque) = (-g.mass() * nu * (g.velocity() - v_aff), -g.inertia() * nu * g.angular_velocity());
+        g.add_force(force);
+        g.add_torque(torque);
     }
 }
 
 /// Write each box wall's damping speed `u` ([`WallDamping`]) into its servo's
-/// `reference_speed`; runs before the servo.
-pub fn box_servo_speeds(
-    walls: Res<BoxWalls>,
-    servo: Res<CompressionServo>,
-    members: Query<&Position, With<WallMember>>,
-    mut w: Query<(&Wall, &mut StressServo)>,
-) {
-    let faces = walls.faces_with(|e| members.get(e).map_or(DVec2::ZERO, |p| p.0));
+/// `reference_speed`; runs in `ForceSystems::Control`, before the servos.
+pub fn box_servo_speeds(walls: Res<BoxWalls>, servo: Res<CompressionServo>, mut engine: ResMut<Engine>) {
+    let faces = walls.faces_with(|e| engine.position_of(e).unwrap_or(DVec2::ZERO));
     let len = side_lengths(&faces);
     let ids = walls.walls();
-    let inward = |k: usize| w.get(ids[k]).map_or(0.0, |(w, _)| w.velocity.dot(INWARD[k]));
+    let inward = |k: usize| engine.wall(ids[k]).map_or(0.0, |w| w.velocity.dot(INWARD[k]));
     let speeds = [inward(0), inward(1), inward(2), inward(3)];
     let mean = (0..4).map(|k| speeds[k] * len[k]).sum::<f64>() / len.iter().sum::<f64>();
     // Extent each wall closes, and the largest (PerWall: v_k = v_w E_k / max E).
@@ -131,7 +118,7 @@ pub fn box_servo_speeds(
             WallDamping::PerWall => speeds[k] * extent.max(f64::MIN_POSITIVE) / extent_k[k],
             WallDamping::Volumetric => mean + if k % 2 == 0 { shift[k / 2] } else { -shift[k / 2] },
         };
-        if let Ok((_, mut s)) = w.get_mut(ids[k]) {
+        if let Some(s) = engine.servo_mut(ids[k]) {
             s.reference_speed = Some(u);
         }
     }

@@ -155,8 +155,8 @@ pub fn compression_simulation(sample: &LooseSample, p: &CompressParams) -> Resul
         .spawn(&mut b);
     b.world.insert_resource(CompressionServo { wall_speed: p.wall_speed, damping: WallDamping::PerWall });
     b.world.init_resource::<AffineDamping>();
-    b.add_systems(box_servo_speeds.before(crate::systems::walls::stress_servo).in_set(ForceSystems::Post));
-    b.add_systems(affine_damping.in_set(ForceSystems::Body).after(crate::systems::forces::body::body_forces));
+    b.add_systems(box_servo_speeds.in_set(ForceSystems::Control));
+    b.add_systems(affine_damping.in_set(ForceSystems::Body));
     b.build().map_err(CompressError::Build)
 }
 

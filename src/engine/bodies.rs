@@ -1,20 +1,15 @@
-//! The engine's grains and walls: dense per-slot state (slot order = the grain query's order,
-//! as in [`GrainTable`](crate::tables::GrainTable)), the integrators on it, and the rigid
-//! walls.
+//! The engine's grains: dense per-slot state (slot order = the grain query's order, as in
+//! [`GrainTable`](crate::tables::GrainTable)) and the integrators on it.
 //!
-//! The arithmetic of the predictor and corrector is that of the ECS systems
-//! (`systems/integrate`, `systems/walls.rs`) operation for operation, and the state kept here
+//! The state kept here
 //! is exactly the components' (velocities unscaled, Gear terms r₂…r₅ scaled): pulling it from
 //! the components and pushing it back changes no bit, so where the engine synchronises
 //! cannot change a result.
 
-use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::components::*;
+use super::gear;
 use crate::params::IntegratorKind;
-use crate::systems::integrate::gear;
-use crate::systems::walls::advance_wall;
 
 /// No wall: the grain is free.
 pub const FREE: u32 = u32::MAX;
@@ -40,7 +35,7 @@ pub struct Body {
     pub force: DVec2,
     /// Total torque of the last completed step, N·m.
     pub torque: f64,
-    /// Sum of the contact forces only, N (the reference's `ForceAccumulator`).
+    /// Sum of the contact forces only, N ([`ForceAccumulator`](crate::tables::ForceAccumulator)).
     pub contact_force: DVec2,
     /// Sum of the contact torques only, N·m.
     pub contact_torque: f64,
@@ -58,21 +53,7 @@ pub struct Body {
     pub material: u16,
 }
 
-/// A rigid wall as the engine integrates it (the [`Wall`] component's state).
-#[derive(Clone, Debug)]
-pub struct WallState {
-    /// The wall entity.
-    pub entity: Entity,
-    /// Its component (control, mass, velocity, displacement, force).
-    pub wall: Wall,
-    /// Slots of its member grains, in id order.
-    pub members: Vec<u32>,
-}
-
-/// All walls.
-pub type Walls = Vec<WallState>;
-
-/// Gear predictor (`systems/integrate/gear.rs`, the same functions).
+/// Gear predictor ([`gear::predict`]) on a grain.
 #[inline]
 pub fn gear_predict(b: &mut Body, dt: f64) {
     let mut r = [b.x, b.v * dt, b.lin[0], b.lin[1], b.lin[2], b.lin[3]];
@@ -136,39 +117,5 @@ pub fn correct_free(b: &mut Body, kind: IntegratorKind, dt: f64) {
     match kind {
         IntegratorKind::Gear => gear_correct(b, dt),
         IntegratorKind::Verlet => verlet_correct(b, dt),
-    }
-}
-
-/// Walls' predictor (`systems/walls.rs::wall_predict`): prescribed axes take their
-/// velocity, every wall is displaced by `v Δt`.
-pub fn walls_predict(walls: &mut Walls, dt: f64) {
-    for w in walls.iter_mut() {
-        advance_wall(&mut w.wall, dt);
-    }
-}
-
-/// A wall member follows its wall: `x += v Δt`, `v = v_wall`, `ω = 0`.
-#[inline]
-pub fn member_predict(b: &mut Body, wall: &Wall, dt: f64) {
-    b.x += wall.velocity * dt;
-    b.v = wall.velocity;
-    b.w = 0.0;
-}
-
-/// Walls' force sums (members in id order) and their equations of motion on free axes.
-pub fn walls_correct(walls: &mut Walls, bodies: &[Body], dt: f64) {
-    for w in walls.iter_mut() {
-        let mut f = DVec2::ZERO;
-        for &m in &w.members {
-            f += bodies[m as usize].force;
-        }
-        let wall = &mut w.wall;
-        wall.force = f;
-        if let AxisControl::Force(applied) = wall.x {
-            wall.velocity.x += (f.x + applied) / wall.mass * dt;
-        }
-        if let AxisControl::Force(applied) = wall.y {
-            wall.velocity.y += (f.y + applied) / wall.mass * dt;
-        }
     }
 }

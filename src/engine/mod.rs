@@ -1,61 +1,60 @@
-//! The fast step: the whole time step of the default plugins (predict, wrap, detect, contact
-//! law, sum, correct, walls) on dense arrays, with a neighbour list and persistent contacts.
+//! The step's engine: dense state behind the stages of every time step (predict, the pair
+//! loop, the sums, walls, correct), with a neighbour list and persistent contacts.
 //!
 //! The ECS stays the model users see and the source of truth between calls: grains, walls
-//! and contacts are entities with their components. The engine (a resource, run by one
-//! system in [`StepSet::Predict`](crate::schedule::StepSet::Predict)) pulls their state at the
-//! start of every [`Simulation::run`](crate::simulation::Simulation::run) and writes it back
-//! — components, [`GrainTable`](crate::tables::GrainTable), contact entities,
-//! [`ForceAccumulator`](crate::tables::ForceAccumulator) — in every step where something reads
-//! it: a measurement step ([`MeasureEvery`](crate::measure::MeasureEvery)), a step listed in
-//! [`SyncPoints`], and the last step of each `run`. In between, the components hold the
-//! state of the last synchronisation.
+//! and contacts are entities with their components. The [`Engine`] resource pulls their
+//! state at the start of every [`Simulation::run`](crate::simulation::Simulation::run) and
+//! writes it back — components, [`GrainTable`](crate::tables::GrainTable), contact entities,
+//! [`ForceAccumulator`](crate::tables::ForceAccumulator) — in every step where something
+//! reads it: a measurement step ([`MeasureEvery`](crate::measure::MeasureEvery)), a step of a
+//! cadence registered with [`SimulationBuilder::at`](crate::simulation::SimulationBuilder::at),
+//! and the last step of each `run`. In between, the components hold the state of the last
+//! synchronisation; the step's own systems and a user's per-step systems work on the
+//! engine's views ([`views`]) and hooks ([`hooks`]).
+//!
+//! The stages are systems in the set ladder of [`crate::schedule`] (added by the default
+//! step plugin, `systems/plugins.rs`); each is a method here:
+//!
+//! | stage | set | method |
+//! |---|---|---|
+//! | read the ECS (first step of a `run`), walls and grains predicted and wrapped, list rebuilt on drift | `StepSet::Predict` | [`Engine::predict_stage`] |
+//! | detection, contact law, pair hooks, per pair | `ForceSystems::Contact` | [`Engine::pair_stage`] |
+//! | contact sums (pair-id order), gravity, background damping | `ForceSystems::Accumulate` | [`Engine::accumulate_stage`] |
+//! | wall sums | `ForceSystems::Wall` | [`Engine::wall_sum_stage`] |
+//! | stress servos | `ForceSystems::Servo` | [`Engine::servo_stage`] |
+//! | free grains corrected, finite check | `CorrectSystems::Grains` | [`Engine::correct_stage`] |
+//! | walls' equations of motion | `CorrectSystems::Walls` | [`Engine::wall_correct_stage`] |
+//! | the ECS written back (synchronisation steps) | `CorrectSystems::Sync` | [`Engine::sync_stage`] |
 //!
 //! **The same numbers whatever the bookkeeping.** Every per-pair and per-grain result is a
 //! function of the current state alone, written to its own slot, and every sum runs in a
-//! fixed order (a grain's contact forces in pair-id order), so the result is bit-identical
-//! at any thread count, for any skin, and wherever the synchronisations fall. It agrees
-//! with the ECS pipeline (kept as the reference, [`Pipeline::Reference`]) to round-off: the
-//! sums run in another order and the clip kernel differs in its last bits.
-//!
-//! The simulation builder uses the engine ([`Pipeline::Auto`]) when the step is the default
-//! one: the default step plugins, the paper's contact law, no system added with
-//! [`SimulationBuilder::add_systems`](crate::simulation::SimulationBuilder::add_systems) and
-//! only plugins that declare they run at synchronisation points
-//! ([`Plugin::runs_at_sync_points`](crate::simulation::Plugin::runs_at_sync_points)).
-//! Anything else runs the reference pipeline, with the same physics.
+//! fixed order (a grain's contact forces in pair-id order; float tallies per fixed chunk,
+//! the chunks in order), so the result is bit-identical at any thread count, for any skin,
+//! and wherever the synchronisations fall.
 
 mod bodies;
 mod disjoint;
+pub mod gear;
+pub mod hooks;
 mod neighbours;
 mod pairs;
 mod sync;
+pub mod views;
+mod walls;
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rayon::prelude::*;
 
-pub use bodies::{Body, FREE, WallState};
+pub use bodies::{Body, FREE};
 use disjoint::DisjointSlice;
-pub use neighbours::ListedPair;
-pub use pairs::{Pair, PairForce, PairOutcome};
+pub use hooks::{ContactMut, ContactPower, PairHook, PairHooks};
+pub use neighbours::{LARGE_RADIUS_FACTOR, ListedPair};
+pub use pairs::{AREA_FLOOR_FRACTION, Pair, PairForce, PairOutcome, contact_geometry};
+pub use walls::{WallState, advance_wall};
 
+use crate::laws::ContactModel;
 use crate::params::{Clock, IntegratorKind, Material, PeriodicX};
-
-/// Which implementation of the step a simulation runs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Pipeline {
-    /// The engine when the step is the default one, else the reference.
-    #[default]
-    Auto,
-    /// Always the ECS systems of the default plugins (the reference pipeline).
-    Reference,
-}
-
-/// Steps at which the engine must write the ECS state because a system reads it: every
-/// `k`-th completed step for each `k` listed (a recorder registers its frame interval here).
-#[derive(Resource, Clone, Debug, Default, PartialEq, Eq)]
-pub struct SyncPoints(pub Vec<u64>);
 
 /// Skin of the neighbour list as a fraction of the median bounding radius.
 pub const DEFAULT_SKIN_FRACTION: f64 = 0.1;
@@ -117,6 +116,19 @@ pub struct Engine {
     pub(crate) pending_contacts: Vec<(u64, Entity, f64)>,
     pub(crate) contacts_pending: bool,
     pub(crate) queries: Option<sync::Queries>,
+    pub(crate) slot_of: std::collections::HashMap<Entity, u32>,
+    /// Whether this step synchronises with the ECS (set by the predictor).
+    pub(crate) due: bool,
+    /// Contacts without a contact line found by this step's pair loop.
+    pub(crate) contained: u64,
+    /// Whether the energy balance's terms are summed (an `EnergyLedger` exists).
+    pub(crate) tally_power: bool,
+    /// This step's contact power terms (with `tally_power`).
+    pub(crate) contact_power: ContactPower,
+    /// This step's background-damping power `Σ ν_b (m v² + I ω²)` over free grains, W/m.
+    pub(crate) background_power: f64,
+    pub(crate) chunk_results: Vec<([u64; 6], ContactPower)>,
+    pub(crate) chunk_sums: Vec<f64>,
 }
 
 impl Engine {
@@ -141,11 +153,13 @@ impl Engine {
         let due = |k: u64| k > 0 && (step + 1).is_multiple_of(k);
         self.sync_at == Some(step)
             || world.get_resource::<crate::measure::MeasureEvery>().is_some_and(|m| due(m.0))
-            || world.get_resource::<SyncPoints>().is_some_and(|s| s.0.iter().any(|k| due(*k)))
+            || world.get_resource::<crate::schedule::SyncCadences>().is_some_and(|s| s.0.iter().any(|k| due(*k)))
     }
 
-    /// One time step on `world`.
-    pub fn step(&mut self, world: &mut World) {
+    /// Predict stage: read the ECS when a `run` starts, move the walls and grains, wrap them,
+    /// rebuild the neighbour list when a grain has drifted half the skin; at a
+    /// synchronisation step, the predicted state into [`GrainTable`](crate::tables::GrainTable).
+    pub fn predict_stage(&mut self, world: &mut World) {
         if self.pull_next || !self.ready {
             let mut read = PhaseClock::start();
             self.pull(world);
@@ -153,10 +167,12 @@ impl Engine {
             read.lap(&mut self.phase_seconds[5]);
         }
         let clock = *world.resource::<Clock>();
-        let dt = self.dt;
-        let due = self.sync_due(world, clock.step);
+        self.due = self.sync_due(world, clock.step);
         let mut clock_phase = PhaseClock::start();
-        bodies::walls_predict(&mut self.walls, dt);
+        let dt = self.dt;
+        for w in &mut self.walls {
+            advance_wall(&mut w.wall, dt);
+        }
         let max_drift2 = self.predict_and_place();
         clock_phase.lap(&mut self.phase_seconds[0]);
         if !self.list_valid || max_drift2 > (0.5 * self.skin).powi(2) {
@@ -165,25 +181,164 @@ impl Engine {
         if self.contacts_pending {
             self.merge_pending_contacts();
         }
-        clock_phase.lap(&mut self.phase_seconds[1]);
-        if due {
+        if self.due {
             self.fill_grain_table(world);
         }
-        let contained = self.evaluate_pairs(due);
-        clock_phase.lap(&mut self.phase_seconds[2]);
-        let non_finite = self.gather_and_correct();
-        bodies::walls_correct(&mut self.walls, &self.bodies, dt);
-        clock_phase.lap(&mut self.phase_seconds[3]);
-        if contained > 0 || non_finite > 0 {
-            let mut d = world.resource_mut::<crate::diagnostics::Diagnostics>();
-            d.contained_contacts += contained;
-            d.non_finite_grains += non_finite;
-            d.note_step(clock.step);
+        clock_phase.lap(&mut self.phase_seconds[1]);
+    }
+
+    /// Pair stage: overlap, contact law and pair hooks of every listed pair.
+    pub fn pair_stage<L: ContactModel>(&mut self, law: &L, hooks: &PairHooks) {
+        let mut clock = PhaseClock::start();
+        let ctx = pairs::PairContext {
+            law,
+            hooks: &hooks.0,
+            power: self.tally_power,
+            ids: &self.ids,
+            bodies: &self.bodies,
+            vertices: &self.vertices,
+            ranges: &self.ranges,
+            materials: &self.materials,
+            period: self.periodic.map_or(0.0, |p| p.width),
+            dt: self.dt,
+            skip_separated: self.skip_separated,
+            reuse_crossings: self.reuse_crossings,
+            penetration: self.due || law.uses_penetration(),
+        };
+        self.pair_forces.resize(self.pairs.len(), PairForce::default());
+        self.pairs
+            .par_chunks_mut(PAIR_CHUNK)
+            .zip(self.pair_forces.par_chunks_mut(PAIR_CHUNK))
+            .map(|(chunk, out)| {
+                let (mut n, mut power) = ([0u64; 6], ContactPower::default());
+                for (p, o) in chunk.iter_mut().zip(out) {
+                    n[pairs::evaluate(p, o, &ctx, &mut power) as usize] += 1;
+                }
+                (n, power)
+            })
+            .collect_into_vec(&mut self.chunk_results);
+        // Partial sums in chunk order: the same bits at any thread count.
+        self.contact_power = ContactPower::default();
+        let mut counts = [0u64; 6];
+        for (n, power) in &self.chunk_results {
+            self.contact_power.merge(power);
+            (0..6).for_each(|k| counts[k] += n[k]);
         }
-        if due {
-            self.push(world, clock.step);
+        for (total, n) in self.pair_outcomes.iter_mut().zip(counts) {
+            *total += n;
         }
-        clock_phase.lap(&mut self.phase_seconds[4]);
+        self.contained = counts[pairs::PairOutcome::Contained as usize];
+        clock.lap(&mut self.phase_seconds[2]);
+    }
+
+    /// Accumulate stage: each grain's contact forces summed in pair-id order, then its body
+    /// forces (gravity `m g`, background damping `−m ν_b v`, `−I ν_b ω`; free grains only)
+    /// into its force and torque.
+    pub fn accumulate_stage(&mut self) {
+        let mut clock = PhaseClock::start();
+        let (g, nb, tally) = (self.gravity, self.background_damping, self.tally_power);
+        let body_forces = g != DVec2::ZERO || nb != 0.0;
+        let pairs = &self.pair_forces;
+        let start = &self.incidence_start;
+        let incidence = &self.incidence;
+        self.bodies
+            .par_chunks_mut(GRAIN_CHUNK)
+            .enumerate()
+            .map(|(c, chunk)| {
+                let mut background = 0.0;
+                for (k, b) in chunk.iter_mut().enumerate() {
+                    let slot = c * GRAIN_CHUNK + k;
+                    let (mut f, mut t) = (DVec2::ZERO, 0.0);
+                    for &e in &incidence[start[slot] as usize..start[slot + 1] as usize] {
+                        let p = &pairs[(e >> 1) as usize];
+                        if p.active {
+                            if e & 1 == 1 {
+                                f += p.force;
+                                t += p.torque_j;
+                            } else {
+                                f += -p.force;
+                                t += p.torque_i;
+                            }
+                        }
+                    }
+                    b.contact_force = f;
+                    b.contact_torque = t;
+                    if b.wall == FREE {
+                        let (mut fb, mut tb) = (DVec2::ZERO, 0.0);
+                        if body_forces {
+                            fb += b.mass * (g - nb * b.v);
+                            tb -= b.inertia * nb * b.w;
+                        }
+                        if tally {
+                            background += nb * (b.mass * b.v.length_squared() + b.inertia * b.w * b.w);
+                        }
+                        b.force = fb + f;
+                        b.torque = tb + t;
+                    } else {
+                        b.force = f;
+                        b.torque = t;
+                    }
+                }
+                background
+            })
+            .collect_into_vec(&mut self.chunk_sums);
+        self.background_power = self.chunk_sums.iter().sum();
+        clock.lap(&mut self.phase_seconds[3]);
+    }
+
+    /// Wall-sum stage: every wall's force, the sum of its members' (in id order).
+    pub fn wall_sum_stage(&mut self) {
+        walls::sum_forces(&mut self.walls, &self.bodies);
+    }
+
+    /// Servo stage: the applied force of every stress-servoed wall axis.
+    pub fn servo_stage(&mut self) {
+        walls::apply_servos(&mut self.walls, &self.bodies);
+    }
+
+    /// Correct stage: the free grains corrected with their forces; returns the contacts
+    /// without a contact line and the grains whose state is not finite, this step.
+    pub fn correct_stage(&mut self) -> (u64, u64) {
+        let mut clock = PhaseClock::start();
+        let (kind, dt) = (self.integrator, self.dt);
+        let bad = self
+            .bodies
+            .par_chunks_mut(GRAIN_CHUNK)
+            .map(|chunk| {
+                let mut bad = 0u64;
+                for b in chunk.iter_mut() {
+                    if b.wall == FREE {
+                        bodies::correct_free(b, kind, dt);
+                    }
+                    let ok = b.x.is_finite() && b.v.is_finite() && b.angle.is_finite() && b.w.is_finite();
+                    bad += (!ok) as u64;
+                }
+                bad
+            })
+            .sum();
+        clock.lap(&mut self.phase_seconds[3]);
+        (std::mem::take(&mut self.contained), bad)
+    }
+
+    /// Wall-correct stage: the walls' equations of motion on free axes.
+    pub fn wall_correct_stage(&mut self) {
+        walls::correct(&mut self.walls, self.dt);
+    }
+
+    /// Sync stage: at a synchronisation step, the state into the ECS.
+    pub fn sync_stage(&mut self, world: &mut World) {
+        if self.due {
+            let mut clock = PhaseClock::start();
+            let step = world.resource::<Clock>().step;
+            self.push(world, step);
+            clock.lap(&mut self.phase_seconds[4]);
+        }
+    }
+
+    /// The contact and background-damping power of this step, W/m (zero unless an energy
+    /// ledger is kept).
+    pub fn power(&self) -> (ContactPower, f64) {
+        (self.contact_power, self.background_power)
     }
 
     /// Predict every grain, wrap it into the cell, place its vertices; returns the largest
@@ -206,7 +361,7 @@ impl Engine {
                     if b.wall == FREE {
                         bodies::predict_free(b, kind, dt);
                     } else {
-                        bodies::member_predict(b, &walls[b.wall as usize].wall, dt);
+                        walls::member_predict(b, &walls[b.wall as usize].wall, dt);
                     }
                     if let Some(p) = periodic {
                         let (w, n) = p.wrap(b.x.x);
@@ -232,93 +387,18 @@ impl Engine {
             .reduce(|| 0.0, f64::max)
     }
 
-    /// Overlap and contact law of every listed pair; returns the contacts without a contact
-    /// line.
-    fn evaluate_pairs(&mut self, with_penetration: bool) -> u64 {
-        let ctx = pairs::PairContext {
-            bodies: &self.bodies,
-            vertices: &self.vertices,
-            ranges: &self.ranges,
-            materials: &self.materials,
-            period: self.periodic.map_or(0.0, |p| p.width),
-            dt: self.dt,
-            skip_separated: self.skip_separated,
-            reuse_crossings: self.reuse_crossings,
-            penetration: with_penetration,
-        };
-        self.pair_forces.resize(self.pairs.len(), PairForce::default());
-        let counts = self
-            .pairs
-            .par_chunks_mut(PAIR_CHUNK)
-            .zip(self.pair_forces.par_chunks_mut(PAIR_CHUNK))
-            .map(|(chunk, out)| {
-                let mut n = [0u64; 6];
-                for (p, o) in chunk.iter_mut().zip(out) {
-                    n[pairs::evaluate(p, o, &ctx) as usize] += 1;
-                }
-                n
-            })
-            .reduce(|| [0; 6], |a, b| std::array::from_fn(|k| a[k] + b[k]));
-        for (total, n) in self.pair_outcomes.iter_mut().zip(counts) {
-            *total += n;
-        }
-        counts[pairs::PairOutcome::Contained as usize]
-    }
-
-    /// Sum each grain's contact forces (pair-id order), add body forces, correct; returns the
-    /// grains whose state is not finite.
-    fn gather_and_correct(&mut self) -> u64 {
-        let (kind, dt, g, nb) = (self.integrator, self.dt, self.gravity, self.background_damping);
-        let body_forces = g != DVec2::ZERO || nb != 0.0;
-        let pairs = &self.pair_forces;
-        let start = &self.incidence_start;
-        let incidence = &self.incidence;
-        self.bodies
-            .par_chunks_mut(GRAIN_CHUNK)
-            .enumerate()
-            .map(|(c, chunk)| {
-                let mut bad = 0u64;
-                for (k, b) in chunk.iter_mut().enumerate() {
-                    let slot = c * GRAIN_CHUNK + k;
-                    let (mut f, mut t) = (DVec2::ZERO, 0.0);
-                    for &e in &incidence[start[slot] as usize..start[slot + 1] as usize] {
-                        let p = &pairs[(e >> 1) as usize];
-                        if p.active {
-                            if e & 1 == 1 {
-                                f += p.force;
-                                t += p.torque_j;
-                            } else {
-                                f += -p.force;
-                                t += p.torque_i;
-                            }
-                        }
-                    }
-                    b.contact_force = f;
-                    b.contact_torque = t;
-                    if b.wall == FREE {
-                        let (mut fb, mut tb) = (DVec2::ZERO, 0.0);
-                        if body_forces {
-                            fb += b.mass * (g - nb * b.v);
-                            tb -= b.inertia * nb * b.w;
-                        }
-                        b.force = fb + f;
-                        b.torque = tb + t;
-                        bodies::correct_free(b, kind, dt);
-                    } else {
-                        b.force = f;
-                        b.torque = t;
-                    }
-                    let ok = b.x.is_finite() && b.v.is_finite() && b.angle.is_finite() && b.w.is_finite();
-                    bad += (!ok) as u64;
-                }
-                bad
-            })
-            .sum()
-    }
-
     /// Build the neighbour list for the current positions, carrying contact state over.
     fn rebuild_list(&mut self) {
-        neighbours::build_list(&self.bodies, &self.ids, self.periodic, self.skin, &mut self.cells, &mut self.listed);
+        neighbours::build_list(
+            &self.bodies,
+            &self.vertices,
+            &self.ranges,
+            &self.ids,
+            self.periodic,
+            self.skin,
+            &mut self.cells,
+            &mut self.listed,
+        );
         // The previous list goes to a scratch buffer (no allocation once sizes settle).
         let mut old = std::mem::take(&mut self.pairs_scratch);
         std::mem::swap(&mut old, &mut self.pairs);
@@ -389,6 +469,11 @@ impl Engine {
     }
 }
 
+/// Run condition: the engine writes the ECS in this step (always true without an engine).
+pub fn synchronised(engine: Option<Res<Engine>>) -> bool {
+    engine.is_none_or(|e| e.due)
+}
+
 /// Laps of a stopwatch, added to the phase totals.
 struct PhaseClock(std::time::Instant);
 
@@ -403,46 +488,20 @@ impl PhaseClock {
     }
 }
 
-/// The system that runs the engine for one step.
-pub fn engine_step(world: &mut World) {
-    world.resource_scope(|world, mut engine: Mut<Engine>| engine.step(world));
-}
-
-/// Installs the engine in place of the default step plugins: the engine's system, the
-/// clock, and the tables the measurements read.
-#[derive(Debug, Default, Clone, Copy)]
-pub struct EnginePlugin;
-
-impl crate::simulation::Plugin for EnginePlugin {
-    fn build(&self, b: &mut crate::simulation::SimulationBuilder) {
-        use crate::schedule::StepSet;
-        use crate::tables::*;
-        b.world.init_resource::<GrainTable>();
-        b.world.init_resource::<CandidatePairs>();
-        b.world.init_resource::<NarrowResults>();
-        b.world.init_resource::<ContactIndex>();
-        b.world.init_resource::<ForceAccumulator>();
-        if !b.world.contains_resource::<crate::laws::ContactLaw>() {
-            b.world.insert_resource(crate::laws::ContactLaw::default());
-        }
-        b.world.insert_resource(Engine::new());
-        b.schedule.add_systems(engine_step.in_set(StepSet::Predict));
-        b.schedule.add_systems(crate::systems::clock::advance_clock.in_set(crate::schedule::CorrectSystems::Clock));
-    }
-}
-
-/// Whether the periodic cell (if any) is wider than twice the neighbour list's reach, so a
-/// listed pair can keep the periodic image of its build.
-pub fn fits_period(world: &mut World, params: &crate::params::SimParams) -> bool {
-    let Some(p) = params.periodic_x else { return true };
+/// The smallest periodic width the neighbour list allows, when the cell is narrower: twice
+/// the list's reach (two of the largest grains not counted as large, and the skin), m, so a
+/// listed pair keeps the periodic image of its build. `None` when the cell is wide enough.
+pub fn narrowest_period(world: &mut World, params: &crate::params::SimParams) -> Option<f64> {
+    let p = params.periodic_x?;
     let mut q = world.query::<&crate::components::Shape>();
     let mut radii: Vec<f64> = q.iter(world).map(|s| s.0.bounding_radius()).collect();
     if radii.is_empty() {
-        return true;
+        return None;
     }
     let mid = radii.len() / 2;
     let median = *radii.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1;
     let limit = neighbours::LARGE_RADIUS_FACTOR * median;
     let r_max = radii.iter().copied().filter(|r| *r <= limit).fold(0.0, f64::max);
-    p.width > 2.0 * (2.0 * r_max + DEFAULT_SKIN_FRACTION * median)
+    let least = 2.0 * (2.0 * r_max + DEFAULT_SKIN_FRACTION * median);
+    (p.width <= least).then_some(least)
 }

@@ -18,8 +18,53 @@ use glam::DVec2;
 
 use super::bodies::{Body, FREE};
 use crate::params::PeriodicX;
-use crate::systems::detection::broad_phase::CellBins;
-pub use crate::systems::detection::broad_phase::LARGE_RADIUS_FACTOR;
+
+/// A grain is "large" when its bounding radius exceeds this many median radii.
+pub const LARGE_RADIUS_FACTOR: f64 = 3.0;
+
+/// The buffers of a counting sort of grains by cell: after [`CellBins::sort`], the grains of
+/// cell `c` are `items[start[c]..start[c + 1]]` in slot order and `cell_of[k]` is grain `k`'s
+/// cell (`u32::MAX`: not binned).
+pub struct CellBins<'a> {
+    /// Cell of each grain.
+    pub cell_of: &'a mut Vec<u32>,
+    /// Start of each cell's run in `items` (one more entry than cells).
+    pub start: &'a mut Vec<u32>,
+    /// Grain slots by cell.
+    pub items: &'a mut Vec<u32>,
+    /// Scratch.
+    pub fill: &'a mut Vec<u32>,
+}
+
+impl CellBins<'_> {
+    /// Bin `n` grains into `ncell` cells; `cells` gives each grain's cell or `None`.
+    pub fn sort(self, cells: impl Iterator<Item = Option<usize>>, n: usize, ncell: usize) {
+        self.start.clear();
+        self.start.resize(ncell + 1, 0);
+        self.cell_of.clear();
+        self.cell_of.resize(n, u32::MAX);
+        for (k, c) in cells.enumerate() {
+            if let Some(c) = c {
+                self.cell_of[k] = c as u32;
+                self.start[c + 1] += 1;
+            }
+        }
+        for c in 0..ncell {
+            self.start[c + 1] += self.start[c];
+        }
+        self.items.clear();
+        self.items.resize(self.start[ncell] as usize, 0);
+        self.fill.clear();
+        self.fill.extend_from_slice(self.start);
+        for k in 0..n {
+            let c = self.cell_of[k];
+            if c != u32::MAX {
+                self.items[self.fill[c as usize] as usize] = k as u32;
+                self.fill[c as usize] += 1;
+            }
+        }
+    }
+}
 
 /// One listed pair of grain slots.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,9 +107,30 @@ fn wrapped_shift(periodic: Option<PeriodicX>, xi: f64, xj: f64) -> f64 {
     periodic.map_or(0.0, |p| p.min_image_shift(xi, xj))
 }
 
-/// Build the list for the current (wrapped) positions into `out`, sorted by key.
+/// A lower bound of the distance from `p` to the convex polygon `poly` (either orientation):
+/// the largest signed distance of `p` outside an edge's line, m (≤ 0 inside).
+fn gap_lower_bound(poly: &[DVec2], p: DVec2) -> f64 {
+    let area2: f64 = (0..poly.len()).map(|k| poly[k].perp_dot(poly[(k + 1) % poly.len()])).sum();
+    let sign = if area2 >= 0.0 { 1.0 } else { -1.0 };
+    (0..poly.len())
+        .map(|k| {
+            let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+            let e = b - a;
+            sign * e.perp_dot(p - a) / -e.length()
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Build the list for the current (wrapped) positions into `out`, sorted by key. A large
+/// wall member (a wall of one long rectangle, which never rotates) in a cell that is not
+/// periodic is paired only with the grains whose centre lies within their radius plus the
+/// skin of its polygon, not of its bounding circle: both move less than half the skin until
+/// the next build, so no pair that can touch is left out.
+#[allow(clippy::too_many_arguments)]
 pub fn build_list(
     bodies: &[Body],
+    vertices: &[DVec2],
+    ranges: &[(u32, u32)],
     ids: &[u32],
     periodic: Option<PeriodicX>,
     skin: f64,
@@ -179,10 +245,16 @@ pub fn build_list(
                 }
             }
             for (k, &l) in s.large.iter().enumerate() {
+                let rigid = bodies[l as usize].wall != FREE && periodic.is_none();
+                let (v0, v1) = ranges[l as usize];
+                let poly = &vertices[v0 as usize..v1 as usize];
                 for m in 0..n {
                     let is_large = bodies[m].radius > limit;
                     // Large–small pairs once; large–large pairs once (the earlier large one).
                     if m == l as usize || (is_large && s.large[..=k].contains(&(m as u32))) {
+                        continue;
+                    }
+                    if rigid && !is_large && gap_lower_bound(poly, bodies[m].x) > bodies[m].radius + skin {
                         continue;
                     }
                     consider(l as usize, m, out);

@@ -1,22 +1,43 @@
 //! Per-pair work of a step: overlap and contact law of every listed pair, each pair writing
 //! only its own slot (so the result cannot depend on how the pairs are split over threads).
 //!
-//! The law is the paper's ([`AreaNormal`] + [`CoulombSpring`] + [`ViscousDamping`]), called
-//! through the same functions the ECS contact system uses, without dynamic dispatch; the
-//! relative velocity and the force vector are formed as in `systems/forces/contact_law.rs`.
+//! The law is any [`ContactModel`], called once per contact without dynamic dispatch, then
+//! the pair hooks ([`PairHook`]) in order; the force vector and the torques are formed from
+//! what they leave.
+//!
+//! Relative velocity of `j` with respect to `i` at the contact point `c`:
+//! `v_c = (v_j + ω_j × l_j) − (v_i + ω_i × l_i)`, `l = c − centroid` (the paper's eq. 3 with
+//! the opposite overall sign, since the stored force acts on `j`); `v_n = v_c·n̂` (positive
+//! when separating), `v_t = v_c·t̂`, `t̂ = (n_y, −n_x)`.
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
 use super::bodies::Body;
+use super::hooks::{ContactMut, ContactPower, PairHook};
 use crate::components::{ContactForce, ContactGeometry};
 use crate::geometry::{
-    Crossings, Discovery, Overlap, discover, overlap_convex_within, overlap_from_crossings, separation_lower_bound,
+    Crossings, Discovery, Overlap, OverlapKind, discover, overlap_convex_within, overlap_from_crossings,
+    separation_lower_bound,
 };
-use crate::laws::{AreaNormal, CoulombSpring, DampingLaw, NormalLaw, TangentialLaw, ViscousDamping};
+use crate::laws::{ContactModel, Kinematics};
 use crate::params::Material;
-use crate::systems::detection::contacts::contact_geometry;
-use crate::systems::detection::narrow_phase::AREA_FLOOR_FRACTION;
+
+/// Overlaps smaller than this fraction of the smaller grain's area are ignored.
+pub const AREA_FLOOR_FRACTION: f64 = 1e-12;
+
+/// The contact geometry of an overlap.
+pub fn contact_geometry(o: &Overlap) -> ContactGeometry {
+    ContactGeometry {
+        area: o.area,
+        depth: o.depth(),
+        chord_length: o.chord.length(),
+        penetration: o.penetration,
+        point: o.centroid,
+        normal: o.normal,
+        contained: o.kind != OverlapKind::Crossing,
+    }
+}
 
 /// A listed pair with its contact state and this step's result.
 #[derive(Clone, Copy, Debug)]
@@ -107,7 +128,15 @@ impl Pair {
 }
 
 /// What one step needs to evaluate a pair.
-pub struct PairContext<'a> {
+pub struct PairContext<'a, L> {
+    /// The contact model.
+    pub law: &'a L,
+    /// The pair hooks, in order.
+    pub hooks: &'a [Box<dyn PairHook>],
+    /// Whether to sum the contact terms of the energy balance.
+    pub power: bool,
+    /// Particle ids by slot.
+    pub ids: &'a [u32],
     /// Grain states (predicted).
     pub bodies: &'a [Body],
     /// World-frame vertices of every grain, concatenated, m.
@@ -125,7 +154,8 @@ pub struct PairContext<'a> {
     /// Whether a contact's crossings are kept while they must hold.
     pub reuse_crossings: bool,
     /// Whether to compute each overlap's extent along its normal
-    /// ([`ContactGeometry::penetration`], read only by the ECS; the area law does not use it).
+    /// ([`ContactGeometry::penetration`]: for the ECS at synchronisations, and for a law that
+    /// reads it).
     pub penetration: bool,
 }
 
@@ -206,14 +236,24 @@ fn detect(
 /// too). Either way the numbers are those of a full detection (tests compare the two). The
 /// budget is reduced by [`WAKE_MARGIN`] × the radii, far above the round-off of the vertices.
 #[inline]
-pub fn evaluate(p: &mut Pair, out: &mut PairForce, c: &PairContext) -> PairOutcome {
-    let outcome = evaluate_pair(p, out, c);
+pub fn evaluate<L: ContactModel>(
+    p: &mut Pair,
+    out: &mut PairForce,
+    c: &PairContext<L>,
+    power: &mut ContactPower,
+) -> PairOutcome {
+    let outcome = evaluate_pair(p, out, c, power);
     out.active = p.active;
     outcome
 }
 
 #[inline]
-fn evaluate_pair(p: &mut Pair, out: &mut PairForce, c: &PairContext) -> PairOutcome {
+fn evaluate_pair<L: ContactModel>(
+    p: &mut Pair,
+    out: &mut PairForce,
+    c: &PairContext<L>,
+    power: &mut ContactPower,
+) -> PairOutcome {
     let (i, j) = (p.i as usize, p.j as usize);
     let (bi, bj) = (&c.bodies[i], &c.bodies[j]);
     let shift = DVec2::new(current_shift(p, c.bodies, c.period), 0.0);
@@ -263,11 +303,20 @@ fn evaluate_pair(p: &mut Pair, out: &mut PairForce, c: &PairContext) -> PairOutc
     let vc = vj - vi;
     let n = g.normal;
     let tan = DVec2::new(n.y, -n.x);
-    let (vn, vt) = (vc.dot(n), vc.dot(tan));
-    let fn_el = AreaNormal.normal_force(&g, m);
-    let (dn, dtan) = ViscousDamping.damping_force(vn, vt, p.m_eff, m);
-    let (tangential, sliding) = CoulombSpring.tangential_force(&mut p.xi, vt, c.dt, fn_el, dtan, m);
-    let normal = fn_el + dn;
+    let k = Kinematics { geometry: &g, v_n: vc.dot(n), v_t: vc.dot(tan), m_eff: p.m_eff, dt: c.dt };
+    let law = c.law.force(&k, &mut p.xi, m);
+    let (mut normal, mut tangential, sliding) = (law.normal, law.tangential, law.sliding);
+    if !c.hooks.is_empty() {
+        let (id_i, id_j) = (c.ids[i], c.ids[j]);
+        let mut contact = ContactMut { normal, tangential, sliding, id_i, id_j, geometry: &g, material: m };
+        for h in c.hooks {
+            h.modify(&mut contact, &k);
+        }
+        (normal, tangential) = (contact.normal, contact.tangential);
+    }
+    if c.power {
+        power.add(normal, tangential, sliding, &k, law.normal_damping, law.tangential_damping);
+    }
     let f = normal * n + tangential * tan;
     p.force = ContactForce { normal, tangential, vector: f, sliding };
     // Torques as `ForceAccumulator::add` forms them: l × F with l = point − centre.

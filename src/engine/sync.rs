@@ -3,17 +3,19 @@
 //! * **pull** (first step of every `run`): grains, walls, materials, parameters and the
 //!   contact entities' springs; the neighbour list and contact state are kept when the grains
 //!   are the same entities with the same shapes, and rebuilt otherwise.
-//! * **push** (synchronisation steps): grain components (the corrected state), walls,
+//! * **push** (synchronisation steps): grain components (the corrected state), walls and
+//!   their servos,
 //!   [`GrainTable`] (filled earlier in the step from the predicted state the contacts were
-//!   computed from, as the reference pipeline leaves it), [`ForceAccumulator`], and the
+//!   computed from), [`ForceAccumulator`], and the
 //!   contact entities: spawned for new contacts (in pair-id order), updated, or despawned.
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 use std::sync::Arc;
 
-use super::bodies::{Body, FREE, WallState};
+use super::bodies::{Body, FREE};
 use super::pairs::current_shift;
+use super::walls::WallState;
 use super::{Engine, neighbours};
 use crate::components::*;
 use crate::params::{Clock, Material, Materials, SimParams};
@@ -55,7 +57,7 @@ type ContactWrite =
 pub(crate) struct Queries {
     grains_read: QueryState<GrainRead>,
     grains_write: QueryState<GrainWrite>,
-    walls: QueryState<(Entity, &'static Wall)>,
+    walls: QueryState<(Entity, &'static Wall, Option<&'static StressServo>)>,
     contacts_read: QueryState<(Entity, &'static ContactPair, &'static TangentialSpring), With<Contact>>,
     contacts_write: QueryState<ContactWrite, With<Contact>>,
 }
@@ -86,7 +88,12 @@ impl Engine {
         self.periodic = params.periodic_x;
         self.dt = world.resource::<Clock>().dt;
 
-        self.walls = q.walls.iter(world).map(|(e, w)| WallState { entity: e, wall: *w, members: Vec::new() }).collect();
+        self.walls = q
+            .walls
+            .iter(world)
+            .map(|(e, w, s)| WallState { entity: e, wall: *w, servo: s.copied(), span: [0; 2], members: Vec::new() })
+            .collect();
+        self.tally_power = world.contains_resource::<crate::measure::energy::EnergyLedger>();
         let (old_entities, old_shapes) = (std::mem::take(&mut self.entities), std::mem::take(&mut self.shapes));
         self.ids.clear();
         self.bodies.clear();
@@ -135,6 +142,21 @@ impl Engine {
         for w in &mut self.walls {
             w.members.sort_by_key(|&s| self.ids[s as usize]);
         }
+        if self.slot_of.len() != self.entities.len()
+            || self.entities.iter().zip(0u32..).any(|(e, k)| self.slot_of.get(e) != Some(&k))
+        {
+            self.slot_of = self.entities.iter().copied().zip(0u32..).collect();
+        }
+        for w in &mut self.walls {
+            if let Some(servo) = &w.servo {
+                let slot = |e: Entity| self.slot_of.get(&e).copied();
+                match (slot(servo.span[0]), slot(servo.span[1])) {
+                    (Some(a), Some(b)) => w.span = [a, b],
+                    // A servo whose span is not two grains measures no side: it is dropped.
+                    _ => w.servo = None,
+                }
+            }
+        }
         self.vertices.resize(self.body_vertices.len(), DVec2::ZERO);
         let same = self.ready
             && old_entities == self.entities
@@ -172,7 +194,7 @@ impl Engine {
     }
 
     /// The pair-material table: entry `a·n + b` is the material of a contact between
-    /// material ids `a` and `b`, as `pair_material` of the reference resolves it.
+    /// material ids `a` and `b`, as [`Materials::pair`] resolves it.
     fn set_materials(&mut self, materials: &Materials) {
         let used = self.bodies.iter().map(|b| b.material as usize + 1).max().unwrap_or(1);
         let n = used.max(materials.0.len()).max(1);
@@ -238,6 +260,11 @@ impl Engine {
         for w in &self.walls {
             if let Some(mut c) = world.get_mut::<Wall>(w.entity) {
                 *c = w.wall;
+            }
+            if let Some(servo) = w.servo
+                && let Some(mut c) = world.get_mut::<StressServo>(w.entity)
+            {
+                *c = servo;
             }
         }
         {

@@ -10,10 +10,10 @@
 
 use bevy_ecs::prelude::*;
 
-use super::cadence::{completed, every};
+use super::cadence::completed;
 use super::wall_box::{BoxState, BoxWalls};
 use crate::measure::{Tensor2, contact_stress};
-use crate::schedule::MeasureSystems;
+use crate::schedule::{Cadence, MeasureSystems};
 use crate::simulation::{Plugin, SimulationBuilder};
 
 /// The box measured (a resource).
@@ -76,11 +76,6 @@ pub struct BoxStressPlugin {
 impl Plugin for BoxStressPlugin {
     fn build(&self, b: &mut SimulationBuilder) {
         b.world.init_resource::<BoxMeasure>();
-        b.world.get_resource_or_insert_with(crate::engine::SyncPoints::default).0.push(self.every);
-        b.schedule.add_systems(measure_box.run_if(every(self.every)).in_set(MeasureSystems::Compute));
-    }
-
-    fn runs_at_sync_points(&self) -> bool {
-        true
+        b.at(Cadence::Every(self.every), measure_box.in_set(MeasureSystems::Compute));
     }
 }

@@ -33,4 +33,4 @@ pub use progress::Progress;
 pub use series::{Column, ColumnKind, CsvWriter, LatestRow, Series, SeriesCadence, SeriesPlugin};
 pub use stage::{Advance, Ending, Stage, StageEnd};
 pub use statistics::{MeanError, axial_mean_error, mean_error, steady_state};
-pub use wall_box::{BoxState, BoxWalls, Drive, Pair, WallBox, WallServoPlugin};
+pub use wall_box::{BoxState, BoxWalls, Drive, WallBox, WallPair};

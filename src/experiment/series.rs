@@ -19,7 +19,7 @@ use std::sync::Arc;
 
 use super::cadence::completed;
 use crate::params::Clock;
-use crate::schedule::OutputSystems;
+use crate::schedule::{Cadence, OutputSystems};
 use crate::simulation::{Plugin, SimulationBuilder};
 
 /// What a column holds, for its format and its statistics.
@@ -242,10 +242,6 @@ pub fn take_series_row(world: &mut World) {
 }
 
 impl Plugin for SeriesPlugin {
-    fn runs_at_sync_points(&self) -> bool {
-        true
-    }
-
     fn build(&self, b: &mut SimulationBuilder) {
         let series = self.series.lock().expect("series lock").take().expect("a SeriesPlugin is built once");
         let csv = self.csv.as_ref().map(|p| CsvWriter::create(p, series.columns()));
@@ -256,14 +252,10 @@ impl Plugin for SeriesPlugin {
         };
         b.world.insert_resource(SeriesOutput { series, csv, error, rows: 0 });
         let system = take_series_row.in_set(OutputSystems::Series);
-        match self.cadence {
-            SeriesCadence::Every(n) => {
-                b.world.get_resource_or_insert_with(crate::engine::SyncPoints::default).0.push(n);
-                b.schedule.add_systems(system.run_if(super::cadence::every(n)));
-            }
-            SeriesCadence::Measurements => {
-                b.schedule.add_systems(system.run_if(crate::measure::measure_due));
-            }
-        }
+        let cadence = match self.cadence {
+            SeriesCadence::Every(n) => Cadence::Every(n),
+            SeriesCadence::Measurements => Cadence::Measurements,
+        };
+        b.at(cadence, system);
     }
 }

@@ -25,7 +25,6 @@ use glam::DVec2;
 
 use crate::geometry::rectangle;
 use crate::prelude::*;
-use crate::simulation::Plugin;
 
 /// How a pair of walls is driven along its axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,7 +45,7 @@ pub enum Drive {
 
 /// Which pair of walls.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Pair {
+pub enum WallPair {
     /// Left and right (they move in x).
     Sides,
     /// Bottom and top (they move in y).
@@ -135,10 +134,10 @@ impl BoxWalls {
     }
 
     /// Drive the pair `pair` with `drive` from the next step on.
-    pub fn drive(&self, world: &mut World, pair: Pair, drive: Drive) {
+    pub fn drive(&self, world: &mut World, pair: WallPair, drive: Drive) {
         let ks = match pair {
-            Pair::Sides => [0, 1],
-            Pair::Ends => [2, 3],
+            WallPair::Sides => [0, 1],
+            WallPair::Ends => [2, 3],
         };
         for k in ks {
             let servo = self.servo(k, drive);
@@ -262,8 +261,7 @@ impl WallBox {
         self
     }
 
-    /// Spawn the four walls (left, right, bottom, top), insert [`BoxWalls`] and add the
-    /// servo system ([`WallServoPlugin`]).
+    /// Spawn the four walls (left, right, bottom, top) and insert [`BoxWalls`].
     pub fn spawn(self, b: &mut SimulationBuilder) -> BoxWalls {
         let (lo, hi, t) = (self.lo, self.hi, self.thickness);
         let o = self.overhang.unwrap_or(t);
@@ -298,22 +296,9 @@ impl WallBox {
         }
         let [left, right, bottom, top] = walls;
         let bw = BoxWalls { left, right, bottom, top, members, thickness: t };
-        bw.drive(&mut b.world, Pair::Sides, self.sides);
-        bw.drive(&mut b.world, Pair::Ends, self.ends);
+        bw.drive(&mut b.world, WallPair::Sides, self.sides);
+        bw.drive(&mut b.world, WallPair::Ends, self.ends);
         b.world.insert_resource(bw);
-        b.replace_plugin::<WallServoPlugin>(WallServoPlugin);
         bw
-    }
-}
-
-/// Adds [`stress_servo`](crate::systems::walls::stress_servo) to `ForceSystems::Post`. The
-/// servo changes wall controls in every step, so a simulation with it runs the reference
-/// pipeline ([`crate::engine`]).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct WallServoPlugin;
-
-impl Plugin for WallServoPlugin {
-    fn build(&self, b: &mut SimulationBuilder) {
-        b.schedule.add_systems(crate::systems::walls::stress_servo.in_set(ForceSystems::Post));
     }
 }

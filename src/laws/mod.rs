@@ -1,18 +1,21 @@
 //! Contact force laws as three small traits chosen independently: the normal elastic
 //! law, the tangential (friction) law and the viscous damping law.
 //!
-//! The paper's law is [`AreaNormal`] + [`CoulombSpring`] + [`ViscousDamping`]; a user
-//! replaces one part by inserting a [`ContactLaw`] resource with another implementation.
+//! The paper's law is [`AreaNormal`] + [`CoulombSpring`] + [`ViscousDamping`] ([`PaperLaw`]).
+//! The step runs any [`ContactModel`] inside its pair loop: a [`Composed`] of three parts
+//! (statically dispatched), a [`ContactLaw`] whose parts are boxed, or a user's own type,
+//! given to [`SimulationBuilder::contact_model`](crate::simulation::SimulationBuilder::contact_model).
+//! Laws are told apart by their types; `name()` is for configs and logs only.
 
 mod damping;
+mod model;
 mod normal;
 mod tangential;
 
 pub use damping::{NoDamping, ViscousDamping};
+pub use model::{Composed, ContactModel, Kinematics, LawForce, PaperLaw};
 pub use normal::{AreaNormal, LinearDepthNormal};
 pub use tangential::{CoulombSpring, Frictionless};
-
-use bevy_ecs::prelude::*;
 
 use crate::components::ContactGeometry;
 use crate::params::Material;
@@ -21,6 +24,10 @@ use crate::params::Material;
 pub trait NormalLaw: Send + Sync + 'static {
     /// Repulsive normal force magnitude, N (≥ 0 for a repulsive law).
     fn normal_force(&self, geometry: &ContactGeometry, material: &Material) -> f64;
+    /// Whether the law reads [`ContactGeometry::penetration`] (computed only when asked).
+    fn uses_penetration(&self) -> bool {
+        false
+    }
     /// Short name, for configs and logs.
     fn name(&self) -> &'static str;
 }
@@ -54,8 +61,8 @@ pub trait DampingLaw: Send + Sync + 'static {
     fn name(&self) -> &'static str;
 }
 
-/// The contact law in force: one choice of each part.
-#[derive(Resource)]
+/// A contact law whose three parts are chosen at run time (boxed; three indirect calls per
+/// contact). Prefer [`Composed`] when the parts are known at compile time.
 pub struct ContactLaw {
     /// Normal elastic part.
     pub normal: Box<dyn NormalLaw>,

@@ -28,6 +28,9 @@ impl NormalLaw for LinearDepthNormal {
     fn normal_force(&self, g: &ContactGeometry, m: &Material) -> f64 {
         m.normal_stiffness * g.penetration
     }
+    fn uses_penetration(&self) -> bool {
+        true
+    }
     fn name(&self) -> &'static str {
         "linear_depth"
     }

@@ -25,14 +25,16 @@
 //! is not the gradient of `½ k_n δ²` in general). The **contact residual**
 //! `−W_contacts − ΔE_el − D_contacts` isolates the contact law's part.
 //!
-//! The ledger runs in every step, so a simulation with it runs the reference pipeline
-//! ([`crate::engine`]).
+//! The per-step terms are tallied inside the engine's loops while a ledger exists (the pair
+//! loop for the contacts, the force sums for the background damping, per chunk and summed in
+//! a fixed order, so the ledger has the same bits at any thread count) and added up by
+//! [`account_energy`] in `ForceSystems::Observe`.
 
 use bevy_ecs::prelude::*;
 
+use crate::engine::Engine;
 use crate::prelude::*;
 use crate::simulation::{Plugin, SimulationBuilder};
-use crate::systems::forces::contact_law::{contact_kinematics, pair_material};
 
 /// Cumulative energies of a run, J (per metre of depth), and the latest stored energies.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
@@ -83,43 +85,17 @@ impl EnergyLedger {
     }
 }
 
-/// Add this step's work and dissipation to the ledger (in `ForceSystems::Post`, after the
-/// contact law and the wall sums).
-#[allow(clippy::too_many_arguments)]
-pub fn account_energy(
-    clock: Res<Clock>,
-    params: Res<SimParams>,
-    table: Res<GrainTable>,
-    materials: Res<Materials>,
-    law: Res<ContactLaw>,
-    contacts: Query<(&ContactPair, &ContactGeometry, &ContactForce)>,
-    walls: Query<&Wall>,
-    grains: Query<(&Velocity, &AngularVelocity, &Mass, &MomentOfInertia), Without<WallMember>>,
-    mut ledger: ResMut<EnergyLedger>,
-) {
+/// Add this step's work and dissipation to the ledger (in `ForceSystems::Observe`, after the
+/// contact law, the sums and the servos).
+pub fn account_energy(clock: Res<Clock>, engine: Res<Engine>, mut ledger: ResMut<EnergyLedger>) {
     let dt = clock.dt;
-    let wall_power: f64 = walls.iter().map(|w| -w.force.dot(w.velocity)).sum();
-    let (mut normal, mut tangential, mut sliding, mut work) = (0.0, 0.0, 0.0, 0.0);
-    for (p, g, f) in &contacts {
-        let (vn, vt, m_eff) = contact_kinematics(&table, p, g);
-        let m = pair_material(&materials, &table, p.slot_i as usize, p.slot_j as usize);
-        let (dn, dtan) = law.damping.damping_force(vn, vt, m_eff, &m);
-        normal -= dn * vn;
-        if f.sliding {
-            sliding -= f.tangential * vt;
-        } else {
-            tangential -= dtan * vt;
-        }
-        work += f.normal * vn + f.tangential * vt;
-    }
-    let nb = params.background_damping;
-    let background: f64 = grains.iter().map(|(v, w, m, i)| nb * (m.0 * v.0.length_squared() + i.0 * w.0 * w.0)).sum();
-    ledger.wall_work += wall_power * dt;
-    ledger.normal_dashpot += normal * dt;
-    ledger.tangential_dashpot += tangential * dt;
-    ledger.sliding += sliding * dt;
+    let (c, background) = engine.power();
+    ledger.wall_work += engine.wall_power() * dt;
+    ledger.normal_dashpot += c.normal_dashpot * dt;
+    ledger.tangential_dashpot += c.tangential_dashpot * dt;
+    ledger.sliding += c.sliding * dt;
     ledger.background += background * dt;
-    ledger.contact_work += work * dt;
+    ledger.contact_work += c.work * dt;
 }
 
 /// Kinetic energy of the free grains and the elastic energies `Σ_c ½ k_n δ h` and
@@ -130,7 +106,7 @@ pub fn stored_energies(world: &mut World) -> (f64, f64, f64) {
     let (mut en, mut et) = (0.0, 0.0);
     let table = world.resource::<GrainTable>();
     for (p, g, xi) in q.iter(world) {
-        let m = pair_material(&materials, table, p.slot_i as usize, p.slot_j as usize);
+        let m = materials.pair(table.material[p.slot_i as usize], table.material[p.slot_j as usize]);
         en += 0.5 * m.normal_stiffness * g.depth * g.penetration;
         et += 0.5 * m.tangential_stiffness * xi.0 * xi.0;
     }
@@ -171,8 +147,8 @@ pub struct EnergyPlugin;
 impl Plugin for EnergyPlugin {
     fn build(&self, b: &mut SimulationBuilder) {
         b.world.init_resource::<EnergyLedger>();
-        b.schedule.add_systems(account_energy.in_set(ForceSystems::Post));
-        b.schedule.add_systems(measure_energy.run_if(crate::measure::measure_due).in_set(MeasureSystems::Compute));
+        b.add_systems(account_energy.in_set(ForceSystems::Observe));
+        b.at(Cadence::Measurements, measure_energy.in_set(MeasureSystems::Compute));
     }
 }
 

@@ -359,10 +359,6 @@ impl Default for MicroMeasurePlugin {
 }
 
 impl Plugin for MicroMeasurePlugin {
-    fn runs_at_sync_points(&self) -> bool {
-        true
-    }
-
     fn build(&self, b: &mut SimulationBuilder) {
         if !b.world.contains_resource::<MeasureEvery>() {
             b.world.insert_resource(MeasureEvery(self.every));
@@ -377,9 +373,6 @@ impl Plugin for MicroMeasurePlugin {
         });
         let (start, end) = self.strain_window;
         b.world.insert_resource(LayerRotation::new(self.layers, self.strain_unit, start, end));
-        b.schedule.add_systems(
-            (measure_micro.run_if(measure_due), measure_rotation_profile.run_if(measure_due))
-                .in_set(MeasureSystems::Compute),
-        );
+        b.at(Cadence::Measurements, (measure_micro, measure_rotation_profile).in_set(MeasureSystems::Compute));
     }
 }

@@ -34,7 +34,7 @@ pub fn start(request: &RecordRequest, world: &mut World) -> Result<(), RecordErr
         return Ok(());
     }
     // Frames read the components: the fast engine synchronises at them.
-    world.get_resource_or_insert_with(crate::engine::SyncPoints::default).0.push(request.every);
+    crate::schedule::sync_every(world, request.every);
     #[cfg(feature = "rerun")]
     if let Some(path) = &request.rrd {
         use super::rrd::{RrdOptions, RrdRecorder};

@@ -20,7 +20,7 @@ use bevy_ecs::prelude::*;
 use serde::Serialize;
 use std::path::Path;
 
-use crate::schedule::OutputSystems;
+use crate::schedule::{Cadence, OutputSystems};
 use crate::simulation::{Plugin, SimulationBuilder};
 
 pub mod colour;
@@ -191,18 +191,15 @@ pub fn frame_due(step: u64, every: u64) -> bool {
 pub struct RecordPlugin;
 
 impl Plugin for RecordPlugin {
-    fn runs_at_sync_points(&self) -> bool {
-        true
-    }
-
     fn build(&self, b: &mut SimulationBuilder) {
         let vtk = vtk::write_vtk.run_if(resource_exists::<vtk::VtkWriter>);
         #[cfg(feature = "rerun")]
-        b.schedule.add_systems(
+        b.at(
+            Cadence::Synchronised,
             (rrd::record_rrd.run_if(resource_exists::<rrd::RrdRecorder>), vtk).chain().in_set(OutputSystems::Record),
         );
         #[cfg(not(feature = "rerun"))]
-        b.schedule.add_systems(vtk.in_set(OutputSystems::Record));
+        b.at(Cadence::Synchronised, vtk.in_set(OutputSystems::Record));
     }
 }
 

@@ -106,9 +106,8 @@ pub struct ShearConfig {
     /// at the end of the run). The results do not depend on it.
     pub checkpoint_every: f64,
     /// Keep the energy balance ([`crate::measure::energy`]) and write it to `energy.csv` at
-    /// every sample. It is accounted in every step, so the run takes the reference pipeline
-    /// (several times slower; the same physics to round-off). A resumed run starts a new
-    /// ledger and rewrites the file.
+    /// every sample. Its terms are tallied inside the step's loops in every step. A resumed
+    /// run starts a new ledger and rewrites the file.
     pub energy: bool,
     // Recordings (see `crate::record`).
     /// Write a Rerun recording of the shear phase to this `.rrd` file.

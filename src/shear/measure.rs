@@ -34,7 +34,7 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::measure::{MeasureEvery, ShearStrain, measure_due, stress::stress_of_contacts};
+use crate::measure::{MeasureEvery, ShearStrain, stress::stress_of_contacts};
 use crate::prelude::*;
 use crate::simulation::{Plugin, SimulationBuilder};
 
@@ -280,25 +280,21 @@ pub fn update_shear_strain(geometry: Res<ShearGeometry>, walls: Query<&Wall>, mu
     }
 }
 
-/// Adds [`measure_macro`] to `StepSet::Measure`, gated by [`measure_due`] (the
+/// Adds [`measure_macro`] to `StepSet::Measure`, gated by [`measure_due`](crate::measure::measure_due) (the
 /// [`MeasureEvery`] interval), keeps [`ShearStrain`] current for the micro systems and the
 /// profile's layers on the walls ([`follow_walls`]).
 #[derive(Debug, Default, Clone, Copy)]
 pub struct ShearMeasurePlugin;
 
 impl Plugin for ShearMeasurePlugin {
-    fn runs_at_sync_points(&self) -> bool {
-        true
-    }
-
     fn build(&self, b: &mut SimulationBuilder) {
         b.world.init_resource::<MacroSample>();
         b.world.init_resource::<ShearStrain>();
         if !b.world.contains_resource::<MeasureEvery>() {
             b.world.insert_resource(MeasureEvery(0));
         }
-        b.schedule.add_systems((update_shear_strain, follow_walls).run_if(measure_due).in_set(MeasureSystems::Prepare));
-        b.schedule.add_systems(measure_macro.run_if(measure_due).in_set(MeasureSystems::Compute));
+        b.at(Cadence::Measurements, (update_shear_strain, follow_walls).in_set(MeasureSystems::Prepare));
+        b.at(Cadence::Measurements, measure_macro.in_set(MeasureSystems::Compute));
     }
 }
 

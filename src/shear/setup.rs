@@ -83,14 +83,15 @@ fn classify(packing: &Packing, layer: f64) -> Vec<Layer> {
 /// Build the shear cell from `packing` with `config`'s material and loading. Walls start at
 /// rest (the driver settles the packing first, then sets the wall velocities).
 pub fn build_shear_cell(config: &ShearConfig, packing: &Packing) -> Result<ShearCell, SetupError> {
-    build_shear_cell_with(config, packing, crate::engine::Pipeline::Auto)
+    build_shear_cell_with(config, packing, SimulationBuilder::new)
 }
 
-/// [`build_shear_cell`] with a chosen step implementation (the tests compare the two).
+/// [`build_shear_cell`] on a builder of one's own making from the cell's parameters (the
+/// tests build the cell on an independent step to compare).
 pub fn build_shear_cell_with(
     config: &ShearConfig,
     packing: &Packing,
-    pipeline: crate::engine::Pipeline,
+    builder: impl FnOnce(SimParams) -> SimulationBuilder,
 ) -> Result<ShearCell, SetupError> {
     let d = packing.mean_diameter;
     let width = packing.domain.width;
@@ -103,8 +104,7 @@ pub fn build_shear_cell_with(
         periodic_x: Some(PeriodicX { x_min: 0.0, width }),
         threads: config.threads,
     };
-    let mut b = SimulationBuilder::new(params);
-    b.pipeline(pipeline);
+    let mut b = builder(params);
     let mut material = config.material();
     material.density = packing.density;
     b.materials(vec![material]);
@@ -175,8 +175,7 @@ fn install_measurements(b: &mut SimulationBuilder, config: &ShearConfig, geometr
         ..MicroMeasurePlugin::default()
     });
     b.world.insert_resource(super::layers::LayerSeries { layers: config.layers, ..Default::default() });
-    b.schedule
-        .add_systems(super::layers::measure_layers.run_if(crate::measure::measure_due).in_set(MeasureSystems::Derive));
+    b.at(crate::schedule::Cadence::Measurements, super::layers::measure_layers.in_set(MeasureSystems::Derive));
     b.add_plugin(crate::experiment::SeriesPlugin::new(
         super::series::shear_series(),
         crate::experiment::SeriesCadence::Measurements,
