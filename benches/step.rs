@@ -102,6 +102,9 @@ fn rate(mut make: impl FnMut() -> Simulation, warm: u64, steps: u64, chunk: u64,
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Composition {
     Alone,
+    /// The box's four rectangles as plain grains of enormous mass (no wall machinery): the
+    /// confined workload of a box, the baseline of the two box cases.
+    HeavyRectangles,
     Hook,
     BodySystem,
     VelocityBox,
@@ -141,6 +144,16 @@ fn composed(threads: usize, c: Composition) -> Simulation {
         }
         Composition::BodySystem => {
             b.add_systems(zero_body_force.in_set(ForceSystems::Body));
+        }
+        Composition::HeavyRectangles => {
+            let bw = walls.spawn(&mut b);
+            for (m, w) in bw.members.into_iter().zip(bw.walls()) {
+                b.world.entity_mut(m).remove::<WallMember>();
+                b.world.despawn(w);
+                b.world.get_mut::<Mass>(m).unwrap().0 = 1e20;
+                b.world.get_mut::<MomentOfInertia>(m).unwrap().0 = 1e20;
+            }
+            b.world.remove_resource::<polydem::experiment::BoxWalls>();
         }
         Composition::VelocityBox => {
             walls.sides(Drive::Velocity(0.0)).ends(Drive::Velocity(0.0)).spawn(&mut b);
@@ -207,14 +220,22 @@ fn main() {
     }
     if parts.contains("compose") {
         println!();
-        println!("| composition | threads | M particle-steps/s | / grains alone |");
+        println!(
+            "| composition | threads | M particle-steps/s | / baseline (the boxes: / heavy rectangles; the rest: / grains alone) |"
+        );
         println!("|---|---|---|---|");
         use Composition::*;
         for threads in [1, 2] {
             let alone = rate(|| composed(threads, Alone), 5, 3000, 3000, repeats).0;
-            for c in [Alone, Hook, BodySystem, VelocityBox, ServoBox] {
-                let r = if c == Alone { alone } else { rate(|| composed(threads, c), 5, 3000, 3000, repeats).0 };
-                println!("| {c:?} | {threads} | {:.2} | {:.2} |", r / 1e6, r / alone);
+            let heavy = rate(|| composed(threads, HeavyRectangles), 5, 3000, 3000, repeats).0;
+            for c in [Alone, Hook, BodySystem, HeavyRectangles, VelocityBox, ServoBox] {
+                let r = match c {
+                    Alone => alone,
+                    HeavyRectangles => heavy,
+                    _ => rate(|| composed(threads, c), 5, 3000, 3000, repeats).0,
+                };
+                let base = if matches!(c, VelocityBox | ServoBox) { heavy } else { alone };
+                println!("| {c:?} | {threads} | {:.2} | {:.2} |", r / 1e6, r / base);
             }
         }
     }

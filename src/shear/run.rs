@@ -277,11 +277,9 @@ impl ShearRun {
         if steps == 0 {
             settle::begin(&mut self.cell, &config);
         }
+        settle::damp(&mut self.cell, &config);
         // Checks every 100 steps, up to the first multiple of 100 at or beyond settle_steps.
-        let (top, chunk_config) = (self.cell.top, config.clone());
-        let mut stage = self
-            .stage("settling", 100, config.settle_steps.div_ceil(100) * 100, steps, grains)
-            .chunks_with(move |sim, n| settle::run_steps(sim, top, &chunk_config, n));
+        let mut stage = self.stage("settling", 100, config.settle_steps.div_ceil(100) * 100, steps, grains);
         let mut steps = steps;
         loop {
             if steps < config.settle_steps && stop(&self.record) {

@@ -11,7 +11,9 @@
 //!   2e5 steps, and a stop on `|v_y|` small caught a random phase of that ringing. While
 //!   settling the wall therefore also feels `−M ν_w v` ([`WALL_DAMPING`]), updated every
 //!   [`WALL_UPDATE`] steps (`ν_w` times that interval ≈ 0.1, so the sampled damper is
-//!   stable); it vanishes at rest, so the settled state does not depend on it.
+//!   stable); it vanishes at rest, so the settled state does not depend on it. The damper is
+//!   a wall controller of the step ([`damp_top_wall`], in `ForceSystems::Control`), active
+//!   while [`TopWallDamper`] is.
 //! * Every 100 steps: the servo adjusts the period; settling ends once the top wall's
 //!   vertical speed is below `settle_velocity · v` and (with `settle_lateral`) σ_xx/p and
 //!   σ_yy/p are within `settle_stress_tolerance` of 1 and σ_xy/p within it of 0, after at
@@ -23,6 +25,55 @@ use super::measure::MacroSample;
 use super::setup::ShearCell;
 use crate::measure::MeasureEvery;
 use crate::prelude::*;
+
+/// The top wall's damper while settling (a resource; absent: off).
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct TopWallDamper {
+    /// The top wall.
+    pub top: Entity,
+    /// `M ν_w`, N·s/m.
+    pub coefficient: f64,
+    /// Whether the wall is free in x (damped there too).
+    pub lateral: bool,
+    /// Clock step from which the updates count (every [`WALL_UPDATE`] steps from it).
+    pub origin: u64,
+}
+
+/// Every [`WALL_UPDATE`] steps, the top wall's applied force: the load `F_n = p L` of the
+/// current period plus `−M ν_w v`
+/// (x only when it is free), from its velocity at the start of the step; counted from the
+/// clock step at which the damper was switched on (the settle's start, or the resumed
+/// settle's, a multiple of 100 settling steps later).
+pub fn damp_top_wall(
+    clock: Res<Clock>,
+    damper: Option<Res<TopWallDamper>>,
+    geometry: Res<super::ShearGeometry>,
+    engine: Option<ResMut<Engine>>,
+) {
+    let (Some(d), Some(mut engine)) = (damper, engine) else { return };
+    if !(clock.step.wrapping_sub(d.origin)).is_multiple_of(WALL_UPDATE) {
+        return;
+    }
+    let Some(w) = engine.wall_mut(d.top) else { return };
+    let v = w.velocity;
+    // The load of the current period (the lateral servo changes it at the checks).
+    w.y = AxisControl::Force(-geometry.normal_force - d.coefficient * v.y);
+    if d.lateral {
+        w.x = AxisControl::Force(-d.coefficient * v.x);
+    }
+}
+
+/// Switch the top wall's damper on (at the start of settling, or of a resumed settle).
+pub fn damp(cell: &mut ShearCell, config: &ShearConfig) {
+    let world = &mut cell.sim.world;
+    let mass = world.get::<Wall>(cell.top).map_or(0.0, |w| w.mass);
+    world.insert_resource(TopWallDamper {
+        top: cell.top,
+        coefficient: mass * WALL_DAMPING,
+        lateral: config.settle_lateral,
+        origin: world.resource::<Clock>().step,
+    });
+}
 
 /// Damping rate `ν_w` of the top wall while settling, s⁻¹.
 pub const WALL_DAMPING: f64 = 5e4;
@@ -53,16 +104,6 @@ pub enum Settling {
     Settled,
 }
 
-/// Run `n` settling steps (a multiple of [`WALL_UPDATE`]): the top wall's damping force is
-/// updated every [`WALL_UPDATE`] steps. The state between calls is all in the simulation, so a
-/// settle resumed from a checkpoint continues exactly.
-pub fn run_steps(sim: &mut Simulation, top: Entity, config: &ShearConfig, n: u64) {
-    for _ in 0..n / WALL_UPDATE {
-        damp_top_wall(sim, top, config);
-        sim.run(WALL_UPDATE);
-    }
-}
-
 /// The check after every 100 settling steps (`steps` done, including them): the period
 /// servo, then whether the packing has settled (module docs).
 pub fn check(cell: &mut ShearCell, config: &ShearConfig, steps: u64) -> Settling {
@@ -87,21 +128,10 @@ pub fn check(cell: &mut ShearCell, config: &ShearConfig, steps: u64) -> Settling
 /// End the settle: the shear phase's wall control (F_n alone in y, at rest in x). Friction
 /// and damping are left at their settling values.
 pub fn finish(cell: &mut ShearCell) {
+    cell.sim.world.remove_resource::<TopWallDamper>();
     let normal_force = cell.sim.world.resource::<super::ShearGeometry>().normal_force;
     let mut top = cell.sim.world.get_mut::<Wall>(cell.top).unwrap();
     top.y = AxisControl::Force(-normal_force);
     top.x = AxisControl::Velocity(0.0);
     top.velocity.x = 0.0;
-}
-
-/// Set the top wall's applied force to the load plus `−M ν_w v` (x only when it is free).
-fn damp_top_wall(sim: &mut Simulation, top: Entity, config: &ShearConfig) {
-    let normal_force = sim.world.resource::<super::ShearGeometry>().normal_force;
-    let mut w = sim.world.get_mut::<Wall>(top).unwrap();
-    let c = w.mass * WALL_DAMPING;
-    let v = w.velocity;
-    w.y = AxisControl::Force(-normal_force - c * v.y);
-    if config.settle_lateral {
-        w.x = AxisControl::Force(-c * v.x);
-    }
 }

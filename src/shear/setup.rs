@@ -166,6 +166,7 @@ pub fn build_shear_cell_with(
 /// the recorder.
 fn install_measurements(b: &mut SimulationBuilder, config: &ShearConfig, geometry: &ShearGeometry) {
     b.world.insert_resource(geometry.clone());
+    b.add_systems(super::settle::damp_top_wall.in_set(ForceSystems::Control));
     b.add_plugin(ShearMeasurePlugin);
     b.add_plugin(MicroMeasurePlugin {
         every: 0,
