@@ -10,9 +10,9 @@
 
 use crate::common::summary_less_wall_time;
 use polydem::sample::Packing;
-use polydem::shear::checkpoint::{FILE_NAME, ShearCheckpoint, Stage};
+use polydem::shear::checkpoint::{FILE_NAME, Phase, ShearCheckpoint};
 use polydem::shear::resume::{ResumeOptions, change_time_step};
-use polydem::shear::run::{Ending, ShearRun};
+use polydem::shear::run::{RunEnding, ShearRun};
 use polydem::shear::{RunOutcome, ShearConfig, build_shear_cell, run_shear};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -50,7 +50,7 @@ fn straight() -> &'static (RunOutcome, PathBuf) {
     RUN.get_or_init(|| {
         let dir = tmp("straight");
         let o = run_shear(&config(STRAIN), &packing(), &dir, false).expect("run");
-        assert_eq!(o.ending, Ending::Completed);
+        assert_eq!(o.ending, RunEnding::Completed);
         (o, dir)
     })
 }
@@ -78,15 +78,15 @@ fn assert_same_files(a: &Path, b: &Path) {
     }
 }
 
-fn stopped_then_resumed(name: &str, stop: &dyn Fn(&Stage) -> bool) -> PathBuf {
+fn stopped_then_resumed(name: &str, stop: &dyn Fn(&Phase) -> bool) -> PathBuf {
     let dir = tmp(name);
     let mut run = ShearRun::new(&config(STRAIN), &packing(), &dir, false).unwrap();
     let o = run.execute(&|r| stop(&r.stage)).unwrap();
-    assert_eq!(o.ending, Ending::Interrupted);
+    assert_eq!(o.ending, RunEnding::Interrupted);
     let saved = ShearCheckpoint::load(&dir).unwrap();
     assert!(stop(&saved.run.stage), "the checkpoint holds the stage of the stop: {:?}", saved.run.stage);
     let o = ShearRun::resume(&dir, &ResumeOptions::default(), false).unwrap().execute(&|_| false).unwrap();
-    assert_eq!(o.ending, Ending::Completed);
+    assert_eq!(o.ending, RunEnding::Completed);
     dir
 }
 
@@ -94,7 +94,7 @@ fn stopped_then_resumed(name: &str, stop: &dyn Fn(&Stage) -> bool) -> PathBuf {
 fn a_run_stopped_while_shearing_resumes_bit_for_bit() {
     let (o, reference) = straight();
     let half = o.steps / 2;
-    let dir = stopped_then_resumed("shearing", &|s| matches!(s, Stage::Shearing { steps } if *steps >= half));
+    let dir = stopped_then_resumed("shearing", &|s| matches!(s, Phase::Shearing { steps } if *steps >= half));
     assert_same_files(reference, &dir);
     assert!(o.samples.len() > 50, "{} samples", o.samples.len());
 }
@@ -102,7 +102,7 @@ fn a_run_stopped_while_shearing_resumes_bit_for_bit() {
 #[test]
 fn a_run_stopped_while_settling_resumes_bit_for_bit() {
     let (_, reference) = straight();
-    let dir = stopped_then_resumed("settling", &|s| matches!(s, Stage::Settling { steps } if *steps >= 500));
+    let dir = stopped_then_resumed("settling", &|s| matches!(s, Phase::Settling { steps } if *steps >= 500));
     assert_same_files(reference, &dir);
 }
 
@@ -111,13 +111,13 @@ fn a_finished_run_extended_equals_the_run_to_the_larger_strain() {
     let (_, reference) = straight();
     let dir = tmp("extended");
     let o = run_shear(&config(STRAIN / 2.0), &packing(), &dir, false).unwrap();
-    assert_eq!(o.ending, Ending::Completed);
+    assert_eq!(o.ending, RunEnding::Completed);
     // Resuming a completed run without a larger strain is refused.
     let e = ShearRun::resume(&dir, &ResumeOptions::default(), false).err().expect("refused");
     assert!(e.to_string().contains("completed"), "{e}");
     let options = ResumeOptions { strain: Some(STRAIN), ..ResumeOptions::default() };
     let o = ShearRun::resume(&dir, &options, false).unwrap().execute(&|_| false).unwrap();
-    assert_eq!(o.ending, Ending::Completed);
+    assert_eq!(o.ending, RunEnding::Completed);
     assert_same_files(reference, &dir);
 }
 
@@ -127,7 +127,7 @@ fn a_branch_with_unchanged_options_continues_the_series_exactly() {
     let dir = tmp("branch-source");
     let mut run = ShearRun::new(&config(STRAIN), &packing(), &dir, false).unwrap();
     let third = o.steps / 3;
-    run.execute(&|r| matches!(r.stage, Stage::Shearing { steps } if steps >= third)).unwrap();
+    run.execute(&|r| matches!(r.stage, Phase::Shearing { steps } if steps >= third)).unwrap();
     let saved = ShearCheckpoint::load(&dir.join(FILE_NAME)).unwrap();
     let at = saved.run.samples.last().unwrap()[0];
     let branch_dir = tmp("branch");
@@ -211,7 +211,7 @@ fn the_blow_up_guard_stops_names_the_grain_and_keeps_the_last_good_checkpoint() 
     let dir = tmp("blow-up");
     let half = o.steps / 2;
     let mut run = ShearRun::new(&config(STRAIN), &packing(), &dir, false).unwrap();
-    run.execute(&|r| matches!(r.stage, Stage::Shearing { steps } if steps >= half)).unwrap();
+    run.execute(&|r| matches!(r.stage, Phase::Shearing { steps } if steps >= half)).unwrap();
     let good = std::fs::read(dir.join(FILE_NAME)).unwrap();
     // A grain kicked to 1 km/s, as a time step far too large would: the guard must stop the
     // run at the next sample and name that grain.
@@ -222,7 +222,7 @@ fn the_blow_up_guard_stops_names_the_grain_and_keeps_the_last_good_checkpoint() 
     v.0 = DVec2::new(1000.0, 0.0);
     let kicked_at = run.cell.sim.clock().step;
     let out = run.execute(&|_| false).unwrap();
-    assert_eq!(out.ending, Ending::Failed);
+    assert_eq!(out.ending, RunEnding::Failed);
     let failure = out.failure.expect("a reason");
     // Stopped at the first sample after the kick (every 20 steps), naming grains and a cause.
     let step = kicked_at + 20;
@@ -252,14 +252,14 @@ fn a_long_run_with_walls_several_periods_on_resumes_bit_for_bit() {
         ShearConfig { strain: 8.0, every: 200, steady_from: 2.0, profile_increment: 1.0, friction: 0.3, ..config(8.0) };
     let straight = tmp("long-straight");
     let o = run_shear(&long, &packing, &straight, false).unwrap();
-    assert_eq!(o.ending, Ending::Completed);
+    assert_eq!(o.ending, RunEnding::Completed);
     // The same run made to γ = 3, then extended to 8 (the list is built anew at γ = 3).
     let dir = tmp("long-resumed");
     let first = run_shear(&ShearConfig { strain: 3.0, ..long.clone() }, &packing, &dir, false).unwrap();
-    assert_eq!(first.ending, Ending::Completed);
+    assert_eq!(first.ending, RunEnding::Completed);
     let options = ResumeOptions { strain: Some(8.0), ..ResumeOptions::default() };
     let o = ShearRun::resume(&dir, &options, false).unwrap().execute(&|_| false).unwrap();
-    assert_eq!(o.ending, Ending::Completed);
+    assert_eq!(o.ending, RunEnding::Completed);
     for f in ["series.csv", "layers.csv", "packing_end.json"] {
         let (x, y) = (std::fs::read(straight.join(f)).unwrap(), std::fs::read(dir.join(f)).unwrap());
         assert!(x == y, "{f} differs between the straight and the extended run");

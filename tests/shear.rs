@@ -37,7 +37,7 @@ fn steady(o: &RunOutcome, key: &str) -> (f64, f64) {
 #[test]
 fn shear_run_writes_its_files_and_completes() {
     let (o, dir) = steady_run();
-    assert!(matches!(o.ending, polydem::shear::run::Ending::Completed), "{:?}: {}", o.ending, o.diagnostics);
+    assert!(matches!(o.ending, polydem::shear::run::RunEnding::Completed), "{:?}: {}", o.ending, o.diagnostics);
     for f in ["config.toml", "series.csv", "summary.json"] {
         assert!(dir.join(f).exists(), "{f} missing");
     }
@@ -111,7 +111,7 @@ fn velocity_profile_is_continuous_across_the_periodic_seam() {
     let cfg = ShearConfig { velocity: 1.6, strain: 0.3, steady_from: 0.1, every: 500, ..ShearConfig::default() };
     let dir = std::env::temp_dir().join(format!("polydem-seam-test-{}", std::process::id()));
     let o = run_shear(&cfg, &packing, &dir, false).unwrap();
-    assert!(matches!(o.ending, polydem::shear::run::Ending::Completed));
+    assert!(matches!(o.ending, polydem::shear::run::RunEnding::Completed));
     // Rebuild and shear again, this time collecting velocities by position.
     let mut cell = build_shear_cell(&cfg, &packing).unwrap();
     let v = cfg.velocity;

@@ -61,13 +61,13 @@ pub enum Failure {
     Run(String),
 }
 
-fn exit_code(r: Result<crate::shear::run::Ending, Failure>) -> ExitCode {
-    use crate::shear::run::Ending;
+fn exit_code(r: Result<crate::shear::run::RunEnding, Failure>) -> ExitCode {
+    use crate::shear::run::RunEnding;
     use crate::signals::*;
     ExitCode::from(match r {
-        Ok(Ending::Completed) => EXIT_OK,
-        Ok(Ending::Interrupted) => EXIT_INTERRUPTED,
-        Ok(Ending::Failed) => EXIT_BLOWN_UP,
+        Ok(RunEnding::Completed) => EXIT_OK,
+        Ok(RunEnding::Interrupted) => EXIT_INTERRUPTED,
+        Ok(RunEnding::Failed) => EXIT_BLOWN_UP,
         Err(Failure::Input(e)) => {
             eprintln!("error: {e}");
             EXIT_BAD_INPUT

@@ -8,7 +8,7 @@ use super::Failure;
 use super::shear::{finish, input_or_run};
 use crate::shear::ShearRun;
 use crate::shear::resume::ResumeOptions;
-use crate::shear::run::Ending;
+use crate::shear::run::RunEnding;
 
 /// Options of `polydem resume`.
 #[derive(Args, Debug, Default)]
@@ -34,7 +34,7 @@ pub struct ResumeArgs {
 }
 
 /// Run `polydem resume`.
-pub fn run(args: ResumeArgs) -> Result<Ending, Failure> {
+pub fn run(args: ResumeArgs) -> Result<RunEnding, Failure> {
     let options = ResumeOptions {
         strain: args.strain,
         steady_from: args.steady_from,

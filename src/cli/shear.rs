@@ -9,7 +9,7 @@ use crate::sample::{Packing, PackingError};
 use crate::shear::ShearConfig;
 use crate::shear::checkpoint::ShearCheckpoint;
 use crate::shear::config::GrainScale;
-use crate::shear::run::{Ending, RunError, RunOutcome, ShearRun};
+use crate::shear::run::{RunEnding, RunError, RunOutcome, ShearRun};
 
 /// Options of `polydem shear`. Every option is also a key of the `--config` TOML file
 /// (same name with `_` for `-`); an option given on the command line overrides the file.
@@ -184,7 +184,7 @@ pub fn resolve_onto(mut cfg: ShearConfig, args: &ShearArgs) -> Result<ShearConfi
 }
 
 /// Run `polydem shear`: how it ended, or why it could not run.
-pub fn run(args: ShearArgs) -> Result<Ending, Failure> {
+pub fn run(args: ShearArgs) -> Result<RunEnding, Failure> {
     if let Some(from) = &args.from {
         return branch(from, &args);
     }
@@ -221,7 +221,7 @@ pub fn run(args: ShearArgs) -> Result<Ending, Failure> {
 }
 
 /// `polydem shear --from CHECKPOINT`.
-fn branch(from: &std::path::Path, args: &ShearArgs) -> Result<Ending, Failure> {
+fn branch(from: &std::path::Path, args: &ShearArgs) -> Result<RunEnding, Failure> {
     if args.config.is_some() || args.packing.is_some() {
         return Err(Failure::Input(
             "--from takes the sample and configuration of the checkpoint; change options with flags, not --config or \
@@ -265,7 +265,7 @@ pub fn input_or_run(e: RunError) -> Failure {
 }
 
 /// Execute `run` and print its report.
-pub fn finish(run: &mut ShearRun) -> Result<Ending, Failure> {
+pub fn finish(run: &mut ShearRun) -> Result<RunEnding, Failure> {
     let o = run.execute(&|_| false).map_err(|e| Failure::Run(e.to_string()))?;
     report(&o, &run.config, &run.out);
     Ok(o.ending)
@@ -286,11 +286,11 @@ pub fn report(o: &RunOutcome, cfg: &ShearConfig, out: &std::path::Path) {
         );
     }
     match o.ending {
-        Ending::Interrupted => {
+        RunEnding::Interrupted => {
             println!("stopped by a signal; the checkpoint is written: `polydem resume {}` continues", out.display())
         }
-        Ending::Failed => println!("stopped by the blow-up guard; the last good checkpoint is kept"),
-        Ending::Completed => {}
+        RunEnding::Failed => println!("stopped by the blow-up guard; the last good checkpoint is kept"),
+        RunEnding::Completed => {}
     }
     println!("outputs in {}", out.display());
     for r in &o.recording {

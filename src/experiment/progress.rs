@@ -28,9 +28,14 @@ impl Progress {
     pub fn new(label: &str, total: u64, grains: usize, enabled: bool) -> Self {
         let terminal = enabled && std::io::stderr().is_terminal();
         let bar = terminal.then(|| {
-            let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr_with_hz(2));
-            let style = ProgressStyle::with_template("{prefix} {pos}/{len} steps [{elapsed_precise}, ETA {eta}] {msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar());
+            let bounded = total != u64::MAX;
+            let bar = ProgressBar::with_draw_target(bounded.then_some(total), ProgressDrawTarget::stderr_with_hz(2));
+            let template = if bounded {
+                "{prefix} {pos}/{len} steps [{elapsed_precise}, ETA {eta}] {msg}"
+            } else {
+                "{prefix} {pos} steps [{elapsed_precise}] {msg}"
+            };
+            let style = ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar());
             bar.set_style(style);
             bar.set_prefix(label.to_string());
             bar
@@ -66,17 +71,18 @@ impl Progress {
         }
         self.last = Some(Instant::now());
         let t = self.start.elapsed().as_secs_f64();
+        let rate = self.rate(done);
+        if self.total == u64::MAX {
+            // A stage without a step budget: no total and no ETA.
+            eprintln!("{} {done} steps  {rate:.2e} particle-steps/s  {status}", self.label);
+            return;
+        }
         let eta = if done > done0 {
             format!("{:.0} s", t * self.total.saturating_sub(done) as f64 / (done - done0) as f64)
         } else {
             "-".into()
         };
-        eprintln!(
-            "{} {done}/{} steps  {:.2e} particle-steps/s  ETA {eta}  {status}",
-            self.label,
-            self.total,
-            self.rate(done)
-        );
+        eprintln!("{} {done}/{} steps  {rate:.2e} particle-steps/s  ETA {eta}  {status}", self.label, self.total);
     }
 
     /// Close the bar (the plain report needs nothing).

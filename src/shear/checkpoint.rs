@@ -22,7 +22,7 @@ use std::path::Path;
 use super::config::ShearConfig;
 use super::layers::LayerSeries;
 use super::measure::{MacroSample, ShearGeometry};
-use super::run::{Ending, StartState};
+use super::outcome::{RunEnding, StartState};
 use super::series::Row;
 use super::setup::{ShearCell, rebuild_shear_cell};
 use crate::checkpoint::{CheckpointError, load, save};
@@ -43,7 +43,7 @@ pub const VERSION: u32 = 1;
 /// Where the run is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Stage {
+pub enum Phase {
     /// Settling before shear, after this many steps (a multiple of 100).
     Settling {
         /// Settling steps done.
@@ -123,9 +123,9 @@ impl Measures {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
     /// Where the run is.
-    pub stage: Stage,
+    pub stage: Phase,
     /// How it ended, once it has (a finished run can be extended to a larger strain).
-    pub ending: Option<Ending>,
+    pub ending: Option<RunEnding>,
     /// Settling steps, the start measurement included (known once shearing).
     pub settle_steps: u64,
     /// The state when shearing began.
@@ -154,7 +154,7 @@ impl RunRecord {
     /// A run about to settle.
     pub fn new() -> Self {
         Self {
-            stage: Stage::Settling { steps: 0 },
+            stage: Phase::Settling { steps: 0 },
             ending: None,
             settle_steps: 0,
             start: None,

@@ -521,7 +521,7 @@ impl ShearConfig {
         if let Some(m) = self.settle_friction {
             check(nonneg(m) && m <= 10.0, "settle_friction", m, "0 to 10")?;
         }
-        super::recording::validate(self)?;
+        validate_recording(self)?;
         Ok(())
     }
 
@@ -700,4 +700,22 @@ impl ShearConfig {
             None => body,
         }
     }
+}
+
+/// Check the recording keys of a shear configuration (`rrd_colour`, `rrd_forces`, and `rrd`
+/// in a build without the `rerun` feature).
+fn validate_recording(config: &ShearConfig) -> Result<(), ConfigError> {
+    let err = |key, value: String, allowed: &str| Err(ConfigError { key, value, allowed: allowed.into() });
+    if let Some(p) = &config.rrd
+        && !crate::record::RRD_AVAILABLE
+    {
+        return err("rrd", p.display().to_string(), "absent: this build has no `rerun` feature");
+    }
+    if config.rrd_colour.parse::<crate::record::ColourBy>().is_err() {
+        return err("rrd_colour", config.rrd_colour.clone(), crate::record::ColourBy::ALLOWED);
+    }
+    if config.rrd_forces.parse::<crate::record::ForceFilter>().is_err() {
+        return err("rrd_forces", config.rrd_forces.clone(), crate::record::ForceFilter::ALLOWED);
+    }
+    Ok(())
 }

@@ -1,19 +1,18 @@
-//! What a shear run reports: how it ended ([`Ending`]), the state when shearing began
+//! What a shear run reports: how it ended ([`RunEnding`]), the state when shearing began
 //! ([`StartState`]), everything it measured ([`RunOutcome`]) and `summary.json`.
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::config::ShearConfig;
 use super::layers::LayerSeries;
-use super::run::RunError;
 use super::series::{MeanError, Row};
 
 /// How a run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Ending {
+pub enum RunEnding {
     /// Reached the end strain.
     Completed,
     /// Stopped by SIGINT (Ctrl-C), SIGTERM or SIGHUP; the checkpoint holds the state at the
@@ -27,7 +26,7 @@ pub enum Ending {
 #[derive(Clone, Debug)]
 pub struct RunOutcome {
     /// How it ended.
-    pub ending: Ending,
+    pub ending: RunEnding,
     /// Rows of the series (columns as in [`super::series::COLUMNS`]).
     pub samples: Vec<Row>,
     /// Shear-band width, fraction of h, with its lower and upper edges (y/h), of the
@@ -112,7 +111,7 @@ struct Band {
 #[derive(Serialize)]
 struct Summary<'a> {
     version: &'static str,
-    ending: &'a Ending,
+    ending: &'a RunEnding,
     shear_band: Option<Band>,
     shear_band_signed: Option<Band>,
     start: &'a StartState,
@@ -179,4 +178,28 @@ pub fn write_summary(config: &ShearConfig, o: &RunOutcome, out: &Path) -> Result
     let path = out.join("summary.json");
     let text = serde_json::to_string_pretty(&s).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
     crate::checkpoint::write_atomic(&path, text.as_bytes()).map_err(|e| RunError::Io(path.clone(), e))
+}
+
+/// An error that stops a run before it starts, or while writing files.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The configuration is invalid.
+    #[error("{0}")]
+    Config(super::config::ConfigError),
+    /// The cell could not be built.
+    #[error("{0}")]
+    Setup(super::setup::SetupError),
+    /// A file could not be written.
+    #[error("{path}: {1}", path = .0.display())]
+    Io(PathBuf, std::io::Error),
+    /// A recording could not be created or finished.
+    #[error("{0}")]
+    Record(crate::record::RecordError),
+    /// A checkpoint could not be read or written, or does not fit the request.
+    #[error("{0}")]
+    Checkpoint(String),
+}
+
+pub(super) fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, RunError> {
+    r.map_err(|e| RunError::Io(path.to_path_buf(), e))
 }

@@ -1,11 +1,11 @@
-//! The shear run's recordings: which writers its configuration asks for ([`request`]), the
-//! time series they plot ([`series_lines`]) and the check of the recording keys
-//! ([`validate`]). The writers themselves are [`crate::record`]'s.
+//! The shear run's recordings: which writers its configuration asks for ([`request`]) and
+//! the time series they plot ([`series_lines`]). The writers themselves are
+//! [`crate::record`]'s; the recording keys are checked with the rest of the configuration.
 
 use bevy_ecs::prelude::*;
 
-use super::config::{ConfigError, ShearConfig};
-use crate::record::{ColourBy, ForceFilter, RRD_AVAILABLE, RecordRequest, SeriesLine, frame_interval};
+use super::config::ShearConfig;
+use crate::record::{RecordRequest, SeriesLine, frame_interval};
 
 /// The series a shear recording plots: `series.csv` column, entity path, label.
 pub fn series_lines() -> Vec<SeriesLine> {
@@ -40,22 +40,4 @@ pub fn request(config: &ShearConfig, world: &mut World, total: u64, sample_every
         ),
         series: series_lines(),
     }
-}
-
-/// Check the recording keys of a shear configuration (`rrd_colour`, `rrd_forces`, and `rrd`
-/// in a build without the `rerun` feature).
-pub fn validate(config: &ShearConfig) -> Result<(), ConfigError> {
-    let err = |key, value: String, allowed: &str| Err(ConfigError { key, value, allowed: allowed.into() });
-    if let Some(p) = &config.rrd
-        && !RRD_AVAILABLE
-    {
-        return err("rrd", p.display().to_string(), "absent: this build has no `rerun` feature");
-    }
-    if config.rrd_colour.parse::<ColourBy>().is_err() {
-        return err("rrd_colour", config.rrd_colour.clone(), ColourBy::ALLOWED);
-    }
-    if config.rrd_forces.parse::<ForceFilter>().is_err() {
-        return err("rrd_forces", config.rrd_forces.clone(), ForceFilter::ALLOWED);
-    }
-    Ok(())
 }

@@ -12,19 +12,15 @@
 //!   goes on from the saved one (γ is still measured from the start of shear with the same
 //!   h₀), the series, profiles and distributions start afresh at the branch point. Changing Δt
 //!   rescales the Gear predictor's scaled derivatives `rₙ = Δtⁿ/n! dⁿx/dtⁿ` exactly.
-//! * [`end_packing`]: the state as a packing file (`packing_end.json`, wall grains tagged
-//!   `top`/`bottom`) that `--packing` reads.
 
-use glam::DMat2;
 use std::path::Path;
 
-use super::checkpoint::{FILE_NAME, RunRecord, ShearCheckpoint, Stage};
+use super::checkpoint::{FILE_NAME, Phase, RunRecord, ShearCheckpoint};
 use super::config::ShearConfig;
-use super::run::{Ending, RunError, ShearRun, drive_walls, set_friction, shear_steps};
+use super::run::{RunEnding, RunError, ShearRun, drive_walls, set_friction, shear_steps};
 use super::setup::ShearCell;
 use crate::measure::{LayerRotation, MeasureEvery, PolarDistributions};
 use crate::prelude::*;
-use crate::sample::{Domain, GrainRecord, Packing};
 
 /// Keys of the configuration a branch may change. Every other key must equal the
 /// checkpoint's: they describe the sample, the walls or the contact law the saved state was
@@ -105,7 +101,7 @@ impl ShearRun {
         }
         let strain_now = ck.measures.sample.strain;
         if let Some(s) = options.strain {
-            if s < config.strain && matches!(record.stage, Stage::Shearing { steps } if steps > 0) {
+            if s < config.strain && matches!(record.stage, Phase::Shearing { steps } if steps > 0) {
                 let at = if record.samples.is_empty() { 0.0 } else { strain_now };
                 if s <= at {
                     return Err(RunError::Checkpoint(format!(
@@ -117,7 +113,7 @@ impl ShearRun {
         }
         config.validate().map_err(RunError::Config)?;
         match record.ending {
-            Some(Ending::Completed) if options.strain.is_none_or(|s| s <= ck.config.strain) => {
+            Some(RunEnding::Completed) if options.strain.is_none_or(|s| s <= ck.config.strain) => {
                 return Err(RunError::Checkpoint(format!(
                     "{}: the run completed at γ = {} already; give --strain larger than {} to extend it",
                     out.display(),
@@ -125,13 +121,13 @@ impl ShearRun {
                     ck.config.strain
                 )));
             }
-            Some(Ending::Failed) => {
+            Some(RunEnding::Failed) => {
                 eprintln!("warning: the run stopped at a blow-up; it resumes from its last good checkpoint");
             }
             _ => {}
         }
         record.ending = None;
-        if let Stage::Shearing { .. } = record.stage {
+        if let Phase::Shearing { .. } = record.stage {
             let dt = f64::from_bits(ck.sim.dt);
             record.total = shear_steps(config.strain, record.h0, config.velocity, dt);
         }
@@ -147,7 +143,7 @@ impl ShearRun {
         }
         let sample = (ck.measures.geometry.mean_diameter, density_of(&mut cell));
         let config_path = out.join("config.toml");
-        super::run::io(&config_path, std::fs::write(&config_path, config.to_toml_described()))?;
+        super::outcome::io(&config_path, std::fs::write(&config_path, config.to_toml_described()))?;
         let mut run = ShearRun::assemble(config, cell, record, out, progress, sample);
         run.record_frames = false;
         if progress && (run.config.rrd.is_some() || run.config.vtk.is_some()) {
@@ -194,8 +190,8 @@ impl ShearRun {
         }
         let mut record = RunRecord::new();
         match ck.run.stage {
-            Stage::Settling { steps } => record.stage = Stage::Settling { steps },
-            Stage::Shearing { .. } => {
+            Phase::Settling { steps } => record.stage = Phase::Settling { steps },
+            Phase::Shearing { .. } => {
                 set_friction(&mut cell, config.friction);
                 cell.sim.world.resource_mut::<SimParams>().background_damping = config.background_damping;
                 drive_walls(&mut cell, config.velocity);
@@ -211,7 +207,7 @@ impl ShearRun {
                 record.h0 = ck.run.h0;
                 record.total = shear_steps(config.strain - strain_now, record.h0, config.velocity, new_dt);
                 record.every = if config.every > 0 { config.every } else { (record.total / 500).max(1) };
-                record.stage = Stage::Shearing { steps: 0 };
+                record.stage = Phase::Shearing { steps: 0 };
                 let w = &mut cell.sim.world;
                 w.insert_resource(MeasureEvery(record.every));
                 *w.resource_mut::<LayerRotation>() =
@@ -221,7 +217,7 @@ impl ShearRun {
         }
         std::fs::create_dir_all(out).map_err(|e| RunError::Io(out.to_path_buf(), e))?;
         let config_path = out.join("config.toml");
-        super::run::io(&config_path, std::fs::write(&config_path, config.to_toml_described()))?;
+        super::outcome::io(&config_path, std::fs::write(&config_path, config.to_toml_described()))?;
         let sample = (ck.measures.geometry.mean_diameter, density_of(&mut cell));
         Ok(ShearRun::assemble(config, cell, record, out, progress, sample))
     }
@@ -246,47 +242,4 @@ pub fn change_time_step(cell: &mut ShearCell, dt: f64) {
         }
     }
     world.resource_mut::<Clock>().dt = dt;
-}
-
-/// The state of `cell` as a packing file: world-frame vertices, velocities, angles (since
-/// spawn), wall grains tagged `top` and `bottom`, the period as the box width; `sample` is
-/// the mean diameter (m) and areal density (kg/m²).
-pub fn end_packing(cell: &mut ShearCell, config: &ShearConfig, sample: (f64, f64)) -> Packing {
-    let (top, bottom) = (cell.top, cell.bottom);
-    let world = &mut cell.sim.world;
-    let width = world.resource::<SimParams>().periodic_x.map_or(0.0, |p| p.width);
-    let mut q =
-        world.query::<(&ParticleId, &Shape, &Position, &Angle, &Velocity, &AngularVelocity, Option<&WallMember>)>();
-    let mut grains: Vec<GrainRecord> = q
-        .iter(world)
-        .map(|(id, shape, x, a, v, w, member)| {
-            let rot = DMat2::from_angle(a.0);
-            GrainRecord {
-                id: id.0 as u64,
-                vertices: shape.0.vertices.iter().map(|p| x.0 + rot * *p).collect(),
-                velocity: Some(v.0),
-                angular_velocity: Some(w.0),
-                angle: Some(a.0),
-                wall: member.and_then(|m| {
-                    if m.0 == top {
-                        Some("top".to_string())
-                    } else if m.0 == bottom {
-                        Some("bottom".to_string())
-                    } else {
-                        None
-                    }
-                }),
-            }
-        })
-        .collect();
-    grains.sort_by_key(|g| g.id);
-    let height = grains.iter().flat_map(|g| g.vertices.iter().map(|p| p.y)).fold(0.0, f64::max);
-    let domain = Domain { width, height, periodic_x: true, periodic_y: false };
-    let mut packing = Packing::new(domain, sample.0, sample.1, config.seed, &[]);
-    packing.material = Some(config.material()).map(|mut m| {
-        m.density = sample.1;
-        m
-    });
-    packing.grains = grains;
-    packing
 }

@@ -33,15 +33,16 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::experiment::{Advance, Column, ColumnKind, CsvWriter, Ending as StageEnding, LatestRow, Stage as Runner};
+use crate::experiment::{Advance, Column, ColumnKind, CsvWriter, Ending, LatestRow, Stage};
 use crate::measure::energy::{ENERGY_COLUMNS, EnergyLedger};
 
-use super::checkpoint::{FILE_NAME, RunRecord, ShearCheckpoint, Stage};
+use super::checkpoint::{FILE_NAME, Phase, RunRecord, ShearCheckpoint};
 use super::config::ShearConfig;
 use super::distributions::{write_polar, write_profile, write_rotation_pdf};
 use super::layers::{LayerSeries, LayersWriter};
 use super::measure::{MacroSample, ShearGeometry, layer_heights};
-pub use super::outcome::{Ending, RunOutcome, StartState};
+use super::outcome::io;
+pub use super::outcome::{RunEnding, RunError, RunOutcome, StartState};
 use super::series::{columns, steady_state};
 use super::settle::{self, Settling};
 use super::setup::{ShearCell, build_shear_cell};
@@ -61,30 +62,6 @@ pub fn install_interrupt_handler() {
 /// Whether a stop was requested by a signal.
 pub fn interrupted() -> bool {
     crate::signals::stop_requested().is_some()
-}
-
-/// An error that stops a run before it starts, or while writing files.
-#[derive(Debug, thiserror::Error)]
-pub enum RunError {
-    /// The configuration is invalid.
-    #[error("{0}")]
-    Config(super::config::ConfigError),
-    /// The cell could not be built.
-    #[error("{0}")]
-    Setup(super::setup::SetupError),
-    /// A file could not be written.
-    #[error("{path}: {1}", path = .0.display())]
-    Io(PathBuf, std::io::Error),
-    /// A recording could not be created or finished.
-    #[error("{0}")]
-    Record(crate::record::RecordError),
-    /// A checkpoint could not be read or written, or does not fit the request.
-    #[error("{0}")]
-    Checkpoint(String),
-}
-
-pub(super) fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, RunError> {
-    r.map_err(|e| RunError::Io(path.to_path_buf(), e))
 }
 
 fn current_layers(cell: &mut ShearCell) -> (f64, f64) {
@@ -224,9 +201,9 @@ impl ShearRun {
 
     /// A stage's checks of this run: the blow-up guard ([`super::guard`]) before the step's
     /// own diagnostics, and progress on stderr.
-    fn stage(&self, name: &str, check_every: u64, max_steps: u64, done: u64, grains: usize) -> Runner<'static> {
+    fn stage(&self, name: &str, check_every: u64, max_steps: u64, done: u64, grains: usize) -> Stage<'static> {
         let (config, d) = (self.config.clone(), self.cell.geometry.mean_diameter);
-        Runner::new(name)
+        Stage::new(name)
             .check_every(check_every)
             .max_steps(max_steps)
             .from_step(done)
@@ -235,10 +212,10 @@ impl ShearRun {
     }
 
     /// Whether a check ended the stage in a failure (then reported and kept for the summary).
-    fn failed(&mut self, stage: &mut Runner, status: &str) -> bool {
+    fn failed(&mut self, stage: &mut Stage, status: &str) -> bool {
         match stage.checked(&mut self.cell.sim, status) {
             Some(end) => {
-                if let StageEnding::Failed(what) = end.ending {
+                if let Ending::Failed(what) = end.ending {
                     eprintln!("{what}");
                     self.failure = Some(what);
                 }
@@ -253,13 +230,13 @@ impl ShearRun {
     pub fn execute(&mut self, stop: &dyn Fn(&RunRecord) -> bool) -> Result<RunOutcome, RunError> {
         let grains = self.cell.sim.world.resource::<GrainTable>().len().max(self.grain_count());
         let mut ending = None;
-        if let Stage::Settling { steps } = self.record.stage {
+        if let Phase::Settling { steps } = self.record.stage {
             ending = self.settle(steps, stop, grains)?;
         }
         if ending.is_none() {
             ending = Some(self.shear(stop, grains)?);
         }
-        self.finish(ending.unwrap_or(Ending::Interrupted), grains)
+        self.finish(ending.unwrap_or(RunEnding::Interrupted), grains)
     }
 
     fn grain_count(&mut self) -> usize {
@@ -272,7 +249,7 @@ impl ShearRun {
         steps: u64,
         stop: &dyn Fn(&RunRecord) -> bool,
         grains: usize,
-    ) -> Result<Option<Ending>, RunError> {
+    ) -> Result<Option<RunEnding>, RunError> {
         let config = self.config.clone();
         if steps == 0 {
             settle::begin(&mut self.cell, &config);
@@ -283,23 +260,23 @@ impl ShearRun {
         let mut steps = steps;
         loop {
             if steps < config.settle_steps && stop(&self.record) {
-                return Ok(Some(Ending::Interrupted));
+                return Ok(Some(RunEnding::Interrupted));
             }
             match stage.advance(&mut self.cell.sim) {
                 Advance::Check(done) => steps = done,
                 Advance::Ended(end) => match end.ending {
-                    StageEnding::Interrupted(_) => return Ok(Some(Ending::Interrupted)),
+                    Ending::Interrupted(_) => return Ok(Some(RunEnding::Interrupted)),
                     _ => break,
                 },
             }
             let status = settle::check(&mut self.cell, &config, steps);
-            self.record.stage = Stage::Settling { steps };
+            self.record.stage = Phase::Settling { steps };
             let text = match &status {
                 Settling::Going(s) => s.as_str(),
                 Settling::Settled => "settled",
             };
             if self.failed(&mut stage, text) {
-                return Ok(Some(Ending::Failed));
+                return Ok(Some(RunEnding::Failed));
             }
             if self.checkpoint_due() {
                 self.save_checkpoint()?;
@@ -350,7 +327,7 @@ impl ShearRun {
         self.record.h0 = h0;
         self.record.total = total;
         self.record.every = every;
-        self.record.stage = Stage::Shearing { steps: 0 };
+        self.record.stage = Phase::Shearing { steps: 0 };
         self.write_contacts("contacts_start.csv")
     }
 
@@ -382,8 +359,8 @@ impl ShearRun {
     }
 
     /// The shear stage to its end.
-    fn shear(&mut self, stop: &dyn Fn(&RunRecord) -> bool, grains: usize) -> Result<Ending, RunError> {
-        let Stage::Shearing { steps } = self.record.stage else { unreachable!("shear() runs after the settle") };
+    fn shear(&mut self, stop: &dyn Fn(&RunRecord) -> bool, grains: usize) -> Result<RunEnding, RunError> {
+        let Phase::Shearing { steps } = self.record.stage else { unreachable!("shear() runs after the settle") };
         let (total, every) = (self.record.total, self.record.every);
         if self.record_frames {
             let request = super::recording::request(&self.config, &mut self.cell.sim.world, total, every);
@@ -403,24 +380,24 @@ impl ShearRun {
         let time_before = self.record.shear_time;
         loop {
             if stage.steps() < total && stop(&self.record) {
-                return Ok(Ending::Interrupted);
+                return Ok(RunEnding::Interrupted);
             }
             let advanced = stage.advance(&mut self.cell.sim);
             let steps = stage.steps();
-            self.record.stage = Stage::Shearing { steps };
+            self.record.stage = Phase::Shearing { steps };
             self.record.shear_time = time_before + shear_start.elapsed().as_secs_f64();
             match advanced {
                 Advance::Ended(end) => {
                     return Ok(match end.ending {
-                        StageEnding::Interrupted(_) => Ending::Interrupted,
-                        _ => Ending::Completed,
+                        Ending::Interrupted(_) => RunEnding::Interrupted,
+                        _ => RunEnding::Completed,
                     });
                 }
                 Advance::Check(_) => {}
             }
             let s = self.sample()?;
             if self.failed(&mut stage, &format!("γ {:.4}  F_s/F_n {:.3}", s.strain, s.friction)) {
-                return Ok(Ending::Failed);
+                return Ok(RunEnding::Failed);
             }
             if self.checkpoint_due() {
                 self.save_checkpoint()?;
@@ -469,7 +446,7 @@ impl ShearRun {
 
     /// Close the recordings, write the distributions, the summary, the end packing and the
     /// checkpoint (not after a blow-up).
-    fn finish(&mut self, ending: Ending, grains: usize) -> Result<RunOutcome, RunError> {
+    fn finish(&mut self, ending: RunEnding, grains: usize) -> Result<RunOutcome, RunError> {
         let (recording, record_error) = match crate::record::finish(&mut self.cell.sim.world) {
             Ok(stats) => (stats, None),
             Err(e) => (Vec::new(), Some(e)),
@@ -488,8 +465,8 @@ impl ShearRun {
         let profile_entries = (lr.profile.entries(), lr.profile.increments);
         let samples = self.record.rows();
         let steps = match self.record.stage {
-            Stage::Shearing { steps } => steps,
-            Stage::Settling { .. } => 0,
+            Phase::Shearing { steps } => steps,
+            Phase::Settling { .. } => 0,
         };
         let wall_time = self.record.wall_time + self.session.elapsed().as_secs_f64();
         let outcome = RunOutcome {
@@ -518,8 +495,8 @@ impl ShearRun {
             state_hash,
         };
         super::outcome::write_summary(&self.config, &outcome, &out)?;
-        if ending != Ending::Failed {
-            let packing = super::resume::end_packing(&mut self.cell, &self.config, self.sample);
+        if ending != RunEnding::Failed {
+            let packing = super::setup::end_packing(&mut self.cell, &self.config, self.sample);
             let packing_path = out.join("packing_end.json");
             packing
                 .write(&packing_path)

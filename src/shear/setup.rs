@@ -9,13 +9,13 @@
 //! wall moves at `−v/2` (mirrored with `top_moves_positive_x`) and obeys `M ÿ = F_contacts,y − F_n` with `M` the mass of its grains.
 
 use bevy_ecs::prelude::*;
-use glam::DVec2;
+use glam::{DMat2, DVec2};
 
 use super::config::ShearConfig;
 use super::measure::{ShearGeometry, ShearMeasurePlugin};
 use crate::measure::MicroMeasurePlugin;
 use crate::prelude::*;
-use crate::sample::Packing;
+use crate::sample::{Domain, GrainRecord, Packing};
 
 /// A built shear cell.
 pub struct ShearCell {
@@ -208,4 +208,47 @@ pub fn rebuild_shear_cell(
     let mut sim = b.build().map_err(|e| e.to_string())?;
     state.restore_clock(&mut sim);
     Ok(ShearCell { sim, top: top_wall, bottom: bottom_wall, geometry })
+}
+
+/// The state of `cell` as a packing file: world-frame vertices, velocities, angles (since
+/// spawn), wall grains tagged `top` and `bottom`, the period as the box width; `sample` is
+/// the mean diameter (m) and areal density (kg/m²).
+pub fn end_packing(cell: &mut ShearCell, config: &ShearConfig, sample: (f64, f64)) -> Packing {
+    let (top, bottom) = (cell.top, cell.bottom);
+    let world = &mut cell.sim.world;
+    let width = world.resource::<SimParams>().periodic_x.map_or(0.0, |p| p.width);
+    let mut q =
+        world.query::<(&ParticleId, &Shape, &Position, &Angle, &Velocity, &AngularVelocity, Option<&WallMember>)>();
+    let mut grains: Vec<GrainRecord> = q
+        .iter(world)
+        .map(|(id, shape, x, a, v, w, member)| {
+            let rot = DMat2::from_angle(a.0);
+            GrainRecord {
+                id: id.0 as u64,
+                vertices: shape.0.vertices.iter().map(|p| x.0 + rot * *p).collect(),
+                velocity: Some(v.0),
+                angular_velocity: Some(w.0),
+                angle: Some(a.0),
+                wall: member.and_then(|m| {
+                    if m.0 == top {
+                        Some("top".to_string())
+                    } else if m.0 == bottom {
+                        Some("bottom".to_string())
+                    } else {
+                        None
+                    }
+                }),
+            }
+        })
+        .collect();
+    grains.sort_by_key(|g| g.id);
+    let height = grains.iter().flat_map(|g| g.vertices.iter().map(|p| p.y)).fold(0.0, f64::max);
+    let domain = Domain { width, height, periodic_x: true, periodic_y: false };
+    let mut packing = Packing::new(domain, sample.0, sample.1, config.seed, &[]);
+    packing.material = Some(config.material()).map(|mut m| {
+        m.density = sample.1;
+        m
+    });
+    packing.grains = grains;
+    packing
 }
