@@ -3,8 +3,8 @@
 //! Two squares (area-equivalent diameter 1 mm) meet face to face at 4 mm/s with the
 //! paper's contact law. Without cohesion the contact lasts one collision time
 //! `t_c = π/ω ≈ 8 µs` and they bounce apart (restitution ≈ 0.98). With an attractive
-//! normal force `c |S|` per contact (c in N/m, |S| the contact-line length) added in
-//! `ForceSystems::Modify`, they are caught: they oscillate about the overlap
+//! normal force `c |S|` per contact (c in N/m, |S| the contact-line length) subtracted by
+//! a pair hook after the law, they are caught: they oscillate about the overlap
 //! `δ_c = c|S|/k_n` for many periods. The hook is one `impl` and one line of setup.
 //!
 //! This naive cohesion is not a model to use for real work: a force pair applied at one
