@@ -107,11 +107,16 @@ fn wrapped_shift(periodic: Option<PeriodicX>, xi: f64, xj: f64) -> f64 {
     periodic.map_or(0.0, |p| p.min_image_shift(xi, xj))
 }
 
-/// A lower bound of the distance from `p` to the convex polygon `poly` (either orientation):
-/// the largest signed distance of `p` outside an edge's line, m (≤ 0 inside).
-fn gap_lower_bound(poly: &[DVec2], p: DVec2) -> f64 {
+/// `1` for a counter-clockwise polygon, `−1` for a clockwise one.
+fn orientation(poly: &[DVec2]) -> f64 {
     let area2: f64 = (0..poly.len()).map(|k| poly[k].perp_dot(poly[(k + 1) % poly.len()])).sum();
-    let sign = if area2 >= 0.0 { 1.0 } else { -1.0 };
+    if area2 >= 0.0 { 1.0 } else { -1.0 }
+}
+
+/// A lower bound of the distance from `p` to the convex polygon `poly` of orientation
+/// `sign` ([`orientation`]): the largest signed distance of `p` outside an edge's line, m
+/// (≤ 0 inside).
+fn gap_lower_bound(poly: &[DVec2], sign: f64, p: DVec2) -> f64 {
     (0..poly.len())
         .map(|k| {
             let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
@@ -248,13 +253,14 @@ pub fn build_list(
                 let rigid = bodies[l as usize].wall != FREE && periodic.is_none();
                 let (v0, v1) = ranges[l as usize];
                 let poly = &vertices[v0 as usize..v1 as usize];
+                let sign = orientation(poly);
                 for m in 0..n {
                     let is_large = bodies[m].radius > limit;
                     // Large–small pairs once; large–large pairs once (the earlier large one).
                     if m == l as usize || (is_large && s.large[..=k].contains(&(m as u32))) {
                         continue;
                     }
-                    if rigid && !is_large && gap_lower_bound(poly, bodies[m].x) > bodies[m].radius + skin {
+                    if rigid && !is_large && gap_lower_bound(poly, sign, bodies[m].x) > bodies[m].radius + skin {
                         continue;
                     }
                     consider(l as usize, m, out);

@@ -142,9 +142,8 @@ impl Engine {
         for w in &mut self.walls {
             w.members.sort_by_key(|&s| self.ids[s as usize]);
         }
-        if self.slot_of.len() != self.entities.len()
-            || self.entities.iter().zip(0u32..).any(|(e, k)| self.slot_of.get(e) != Some(&k))
-        {
+        // The entity → slot map changes only with the entities (compared in slot order).
+        if !self.ready || old_entities != self.entities {
             self.slot_of = self.entities.iter().copied().zip(0u32..).collect();
         }
         for w in &mut self.walls {
