@@ -445,6 +445,7 @@ fn bad_input_config_keys_are_the_fields() {
     let mut c = ShearConfig {
         dt: Some(1e-8),
         settle_friction: Some(0.2),
+        spread: Some(2.0),
         packing: Some("p.json".into()),
         rrd: Some("r.rrd".into()),
         vtk: Some("vtk".into()),

@@ -38,6 +38,7 @@ fn config(strain: f64) -> ShearConfig {
         threads: 1,
         checkpoint_every: 0.0,
         profile_increment: 0.01,
+        track: 10,
         ..ShearConfig::default()
     }
 }
@@ -55,9 +56,10 @@ fn straight() -> &'static (RunOutcome, PathBuf) {
     })
 }
 
-const FILES: [&str; 9] = [
+const FILES: [&str; 10] = [
     "config.toml",
     "series.csv",
+    "tracks.csv",
     "layers.csv",
     "profile.csv",
     "polar_branch.csv",

@@ -13,7 +13,7 @@ fn polydem(args: &[&str]) -> (i32, String, String) {
 fn generate_rejects_bad_values_naming_them() {
     let cases: [(&[&str], &[&str]); 7] = [
         (&["--aspect", "0.5"], &["--aspect", "0.5", "1 to 10"]),
-        (&["--orientation", "h"], &["--orientation", "'h'", "iso, H, V, HR, VR"]),
+        (&["--orientation", "h"], &["--orientation", "'h'", "iso, H, V, HR, VR, isoR"]),
         (&["--pressure", "-1"], &["--pressure", "-1", "> 0"]),
         (&["--diameter", "abc"], &["--diameter", "abc", "not a number"]),
         (&["--particles", "0"], &["--particles", "1..=1000000"]),

@@ -114,6 +114,7 @@ pub fn shrunk_tessellation(n: usize, w: f64, h: f64, seed: u64, shrink: f64) -> 
         seed,
         material: None,
         preparation: None,
+        tessellation_neighbours: None,
         grains,
     }
 }

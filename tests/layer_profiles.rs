@@ -169,3 +169,43 @@ fn student_t_critical_values_match_the_tables() {
         assert!((t - table).abs() < 1e-3, "alpha {alpha}: {t} against {table}");
     }
 }
+
+#[test]
+fn band_statistics_of_the_campaign_iso_run_are_the_physics_reviews() {
+    // The shear-rate estimator of `shear::band_stats` on the campaign's iso run
+    // (docs/runs/iso/layers.csv, γ 10–35): the physics review computed it independently from
+    // the same file (its §2, estimator b, "width of one increment"): 0.18 ± 0.07 h over 25
+    // unit increments. The centre must stay inside the dilated zone the review names
+    // (0.47–0.81 h here; the rotation estimator's range there is 0.52–0.79).
+    use polydem::measure::layers::LayerSample;
+    use polydem::shear::band_stats::from_shear_rate;
+    use polydem::shear::layers::LayerSeries;
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/runs/iso/layers.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (c_step, c_strain, c_y, c_v) = (col("step"), col("strain"), col("y_rel"), col("v_x"));
+    let mut rows: Vec<(f64, LayerSeries)> = Vec::new();
+    let mut last_step = None;
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let step: u64 = f[c_step].parse().unwrap();
+        if last_step != Some(step) {
+            rows.push((f[c_strain].parse().unwrap(), LayerSeries { layers: 20, ..LayerSeries::default() }));
+            last_step = Some(step);
+        }
+        let s = LayerSample { y_rel: f[c_y].parse().unwrap(), v_x: f[c_v].parse().unwrap(), ..LayerSample::default() };
+        rows.last_mut().unwrap().1.samples.push(s);
+    }
+    let b = from_shear_rate(&rows, 10.0, 35.0);
+    let (w, sd) = (b.width_mean.unwrap(), b.width_sd.unwrap());
+    println!(
+        "{} increments: width {w:.3} ± {sd:.3} h, centre {:.3} ± {:.3} h",
+        b.increments,
+        b.centre_mean.unwrap(),
+        b.centre_sd.unwrap()
+    );
+    assert_eq!(b.increments, 25);
+    assert!((w - 0.18).abs() < 0.005 && (sd - 0.07).abs() < 0.005, "{w} ± {sd}");
+    assert!(b.per_increment.iter().all(|i| (0.45..0.85).contains(&i.centre)));
+}

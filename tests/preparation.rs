@@ -70,6 +70,12 @@ fn start_state(orientation: Orientation, aspect: f64, seed: u64) -> StartState {
         s.void_ratio,
         o.settle_steps
     );
+    // The paper's preparation (spread 1.2) closes the tiling again; the share of contacts
+    // between tessellation neighbours at the start of shear is that of the campaign's
+    // packings (0.96–0.97, physics review §4) to within the small cell's scatter.
+    let memory = s.tessellation_memory.expect("a generated packing records its tessellation");
+    eprintln!("  tessellation memory at the start of shear: {memory:.3}");
+    assert!(memory > 0.85, "{memory}");
     s
 }
 

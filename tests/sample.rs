@@ -5,6 +5,7 @@ use polydem::geometry::{Polygon, is_convex_ccw, overlap_convex, polygon_area};
 use polydem::sample::*;
 
 mod compress;
+mod memory;
 mod packing_file;
 mod shape;
 mod shipped;

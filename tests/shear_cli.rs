@@ -23,7 +23,7 @@ fn bad_values_name_the_key_and_the_allowed_range() {
     // lists the values.
     for (flag, value, key, allowed) in [
         ("--aspect", "0.5", "aspect", "must be"),
-        ("--orientation", "diagonal", "orientation", "[possible values: iso, H, V, HR, VR]"),
+        ("--orientation", "diagonal", "orientation", "[possible values: iso, H, V, HR, VR, isoR]"),
         ("--velocity", "-1", "velocity", "must be"),
         ("--integrator", "euler", "integrator", "[possible values: gear, verlet]"),
         ("--strain", "0", "strain", "must be"),

@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::{number_above, number_in};
-use crate::compression::{CompressError, CompressParams, StopCriterion, generate};
+use crate::compression::{Agitation, CompressError, CompressParams, StopCriterion, generate};
 use crate::params::Material;
 use crate::sample::loose::{LooseParams, box_aspect_note};
 use crate::sample::tessellation::TessellationParams;
@@ -37,12 +37,25 @@ pub struct GenerateArgs {
     #[arg(long, allow_negative_numbers = true, value_name = "λ", default_value_t = 1.0, value_parser = number_in(1.0, 10.0, ""))]
     pub aspect: f64,
     /// Orientation of the long axes: iso, H (along x), V (along y), HR / VR (H / V, then
-    /// each grain rotated randomly).
+    /// each grain rotated randomly), isoR (iso, each grain rotated randomly).
     #[arg(long, value_enum, default_value_t = Orientation::Iso)]
     pub orientation: Orientation,
     /// Seed of the random lattice sites (and rotations).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Spread factor f of the loose state (centroids × f; > 1) [default 1.2, or 1.1 × the
+    /// smallest overlap-free factor for randomly turned grains].
+    #[arg(long, allow_negative_numbers = true, value_name = "f", value_parser = number_above(1.0, 20.0, ""))]
+    pub spread: Option<f64>,
+    /// Agitation before compression: the rms displacement, in mean diameters, of a
+    /// frictionless granular gas with rotations held, so the grains change neighbours
+    /// [default: none, the paper's preparation].
+    #[arg(long, allow_negative_numbers = true, value_name = "d", value_parser = number_above(0.0, 1000.0, ""))]
+    pub agitation: Option<f64>,
+    /// Hold the grains' rotations while the walls approach (until the packing jams), so H and
+    /// V grains keep their alignment through a compression from a loose, mixed state.
+    #[arg(long)]
+    pub hold_rotations: bool,
     /// Target confining pressure p [N/m] (2D stress; default p/k_n = 1e-3).
     #[arg(long, allow_negative_numbers = true, default_value_t = 1.6e5, value_parser = number_above(0.0, 8e6, " N/m"))]
     pub pressure: f64,
@@ -79,8 +92,11 @@ pub fn check_lattice(a: &GenerateArgs) -> Result<(usize, usize), String> {
 
 /// Run `polydem generate`.
 pub fn run(a: &GenerateArgs) -> ExitCode {
-    if a.orientation == Orientation::Iso && a.aspect != 1.0 {
-        eprintln!("error: --aspect {} needs --orientation H, V, HR or VR (iso grains are not stretched)", a.aspect);
+    if !a.orientation.stretches() && a.aspect != 1.0 {
+        eprintln!(
+            "error: --aspect {} needs --orientation H, V, HR or VR ({} grains are not stretched)",
+            a.aspect, a.orientation
+        );
         return ExitCode::from(2);
     }
     if let Err(e) = check_lattice(a) {
@@ -101,7 +117,7 @@ pub fn run(a: &GenerateArgs) -> ExitCode {
         },
         aspect: a.aspect,
         orientation: a.orientation,
-        spread: None,
+        spread: a.spread,
     };
     let cp = CompressParams {
         pressure: a.pressure,
@@ -109,6 +125,8 @@ pub fn run(a: &GenerateArgs) -> ExitCode {
         threads: a.threads as usize,
         stop: StopCriterion { max_steps: a.max_steps, ..StopCriterion::default() },
         progress: !a.quiet,
+        agitation: a.agitation.map(Agitation::to),
+        hold_rotations: a.hold_rotations,
         ..CompressParams::default()
     };
     // SIGINT, SIGTERM, SIGHUP stop the compression at its next check, nothing written (exit 3).
@@ -144,6 +162,15 @@ pub fn run(a: &GenerateArgs) -> ExitCode {
         p.void_ratio,
         p.spread
     );
+    if let (Some(d), Some(steps)) = (p.agitation, p.agitation_steps) {
+        println!("agitation: a frictionless gas (rotations held) for {steps} steps, rms displacement {d:.3} d");
+    }
+    if let Some(m) = p.tessellation_memory {
+        println!(
+            "tessellation memory: {m:.4} of the grain–grain contacts join tessellation neighbours (e = {:.4})",
+            p.void_ratio
+        );
+    }
     println!(
         "wall pressure / p: left {:.4} right {:.4} bottom {:.4} top {:.4}; stress / p: xx {:.4} yy {:.4} xy {:.4}",
         rel[0],
@@ -171,7 +198,7 @@ pub fn run(a: &GenerateArgs) -> ExitCode {
         p.steps,
         p.dt,
         g.compressed.settling_from,
-        g.compressed.wall_time + g.loose_time
+        g.compressed.wall_time + g.loose_time + g.agitated.map_or(0.0, |a| a.wall_time)
     );
     let k = &g.compressed;
     match k.relaxed_from {

@@ -42,6 +42,16 @@ pub struct ShearArgs {
     /// Seed of the sample [default 1].
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Spread factor f of the loose state, > 1 [default 1.2; more for turned grains].
+    #[arg(long)]
+    pub spread: Option<f64>,
+    /// Agitation before compression: rms displacement of a frictionless gas, in mean
+    /// diameters [default 0: none].
+    #[arg(long)]
+    pub agitation: Option<f64>,
+    /// Hold the grains' rotations while the compression's walls approach.
+    #[arg(long)]
+    pub hold_rotations: bool,
     /// Relative wall velocity, m/s [default 0.4].
     #[arg(long)]
     pub velocity: Option<f64>,
@@ -72,6 +82,10 @@ pub struct ShearArgs {
     /// Strain increment of the rotation profile and band width [default 1, the paper's].
     #[arg(long)]
     pub profile_increment: Option<f64>,
+    /// Write the position and angle of this many free grains at every sample to tracks.csv
+    /// [default 0: none].
+    #[arg(long)]
+    pub track: Option<usize>,
     /// Friction μ while the packing settles under the normal load before shear
     /// [default: the working --friction; 0 reproduces the older frictionless settle].
     #[arg(long)]
@@ -138,8 +152,8 @@ pub fn resolve_onto(mut cfg: ShearConfig, args: &ShearArgs) -> Result<ShearConfi
     macro_rules! take {
         ($($f:ident),*) => { $( if let Some(v) = args.$f.clone() { cfg.$f = v; } )* };
     }
-    take!(particles, width, height, aspect, seed, velocity, strain, pressure, friction, threads, every);
-    take!(rrd_every, profile_increment, background_damping, checkpoint_every);
+    take!(particles, width, height, aspect, seed, velocity, strain, pressure, friction, threads, every, agitation);
+    take!(rrd_every, profile_increment, background_damping, checkpoint_every, track);
     if let Some(o) = args.orientation {
         cfg.orientation = o.to_string();
     }
@@ -157,6 +171,12 @@ pub fn resolve_onto(mut cfg: ShearConfig, args: &ShearArgs) -> Result<ShearConfi
     }
     if args.no_settle_lateral {
         cfg.settle_lateral = false;
+    }
+    if args.hold_rotations {
+        cfg.hold_rotations = true;
+    }
+    if args.spread.is_some() {
+        cfg.spread = args.spread;
     }
     if args.settle_friction.is_some() {
         cfg.settle_friction = args.settle_friction;

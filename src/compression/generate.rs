@@ -1,16 +1,18 @@
 //! The whole sample preparation: loose sample → compression → packing with its record.
 //!
-//! [`generate`] runs [`loose_sample`] and [`compress`], measures the final packing
+//! [`generate`] runs [`loose_sample`], the agitation when asked for ([`super::agitate()`]) and
+//! [`compress`], measures the final packing
 //! ([`crate::measure`]: Rothenburg–Selvadurai stress over the box area, coordination, void
-//! ratio) and writes it as a [`Packing`]: grains in the box frame (the left and bottom
+//! ratio, the share of contacts between tessellation neighbours) and writes it as a [`Packing`]: grains in the box frame (the left and bottom
 //! inner wall faces at x = 0 and y = 0), box = the area between the walls' inner faces
 //! (not periodic), `material` = the experiment's (friction μ), `preparation` = the record.
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
+use super::agitate::agitate;
 use super::run::{CompressError, CompressParams, Compressed, compress};
-use crate::measure::{ContactStress, Coordination, contact_stress, coordination};
+use crate::measure::{ContactStress, Coordination, contact_stress, coordination, memory_share};
 use crate::prelude::*;
 use crate::sample::loose::{LooseError, LooseParams, LooseSample, loose_sample};
 use crate::sample::packing_file::{GrainRecord, Packing};
@@ -32,7 +34,7 @@ pub enum GenerateError {
 pub struct Generated {
     /// The packing (what `polydem generate` writes).
     pub packing: Packing,
-    /// The loose sample it came from.
+    /// The loose sample it came from (after the agitation, when there was one).
     pub loose: LooseSample,
     /// The compression (simulation at the end, box state, steps, wall time).
     pub compressed: Compressed,
@@ -42,6 +44,8 @@ pub struct Generated {
     pub coordination: Coordination,
     /// Wall time of the loose sample, s.
     pub loose_time: f64,
+    /// The agitation, when there was one.
+    pub agitated: Option<super::agitate::Agitated>,
 }
 
 impl Generated {
@@ -54,16 +58,21 @@ impl Generated {
 /// Make, compress and measure a sample.
 pub fn generate(lp: &LooseParams, cp: &CompressParams) -> Result<Generated, GenerateError> {
     let t0 = std::time::Instant::now();
-    let loose = loose_sample(lp).map_err(GenerateError::Loose)?;
+    let mut loose = loose_sample(lp).map_err(GenerateError::Loose)?;
     let loose_time = t0.elapsed().as_secs_f64();
+    let agitated = match &cp.agitation {
+        Some(a) => Some(agitate(&mut loose, a, cp, lp.tessellation.seed).map_err(GenerateError::Compress)?),
+        None => None,
+    };
     let mut compressed = compress(&loose, cp).map_err(GenerateError::Compress)?;
+    let memory = memory_share(&compressed.sim.world).and_then(|m| m.share());
     let state = compressed.state;
     let stress = contact_stress(&compressed.sim.world, state.area());
     let coordination = coordination(&compressed.sim.world, 2);
     let t = stress.total();
     let prep = Preparation {
         orientation: lp.orientation.name().into(),
-        aspect: if lp.orientation == crate::sample::Orientation::Iso { 1.0 } else { lp.aspect },
+        aspect: if lp.orientation.stretches() { lp.aspect } else { 1.0 },
         spread: loose.spread,
         pressure: cp.pressure,
         compression_friction: 0.0,
@@ -75,6 +84,10 @@ pub fn generate(lp: &LooseParams, cp: &CompressParams) -> Result<Generated, Gene
         steps: compressed.steps,
         dt: compressed.sim.clock().dt,
         relaxed_from: compressed.relaxed_from,
+        agitation: agitated.map(|a| a.displacement),
+        agitation_steps: agitated.map(|a| a.steps),
+        hold_rotations: cp.hold_rotations,
+        tessellation_memory: memory,
     };
     let origin = DVec2::new(state.faces[0], state.faces[2]);
     let domain = Domain { width: state.width, height: state.height, periodic_x: false, periodic_y: false };
@@ -83,9 +96,10 @@ pub fn generate(lp: &LooseParams, cp: &CompressParams) -> Result<Generated, Gene
         material: Some(cp.material),
         preparation: Some(prep),
         grains,
+        tessellation_neighbours: Some(loose.neighbours.iter().map(|&[a, b]| [a as u64, b as u64]).collect()),
         ..Packing::new(domain, loose.mean_diameter, cp.material.density, lp.tessellation.seed, &[])
     };
-    Ok(Generated { packing, loose, compressed, stress, coordination, loose_time })
+    Ok(Generated { packing, loose, compressed, stress, coordination, loose_time, agitated })
 }
 
 /// Free grains in id order, world vertices shifted by `−origin` (m).

@@ -65,6 +65,14 @@ pub struct CompressParams {
     pub threads: usize,
     /// When to stop.
     pub stop: StopCriterion,
+    /// The granular gas run before the compression ([`mod@super::agitate`]); `None`: none
+    /// (the paper's preparation). Default `None`.
+    pub agitation: Option<super::agitate::Agitation>,
+    /// Hold the grains' rotations (their torques cancelled) while the walls approach, up to
+    /// the jamming that starts the settling phase; they turn freely while the packing
+    /// settles. Keeps the alignment of H and V grains through a compression from a loose,
+    /// mixed state. Default false (the paper's preparation).
+    pub hold_rotations: bool,
     /// Print progress lines on stderr (about every 10 s of wall time).
     pub progress: bool,
 }
@@ -83,6 +91,8 @@ impl Default for CompressParams {
             dt_fraction: 1.0 / 50.0,
             threads: 0,
             stop: StopCriterion::default(),
+            agitation: None,
+            hold_rotations: false,
             progress: false,
         }
     }

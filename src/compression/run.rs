@@ -45,6 +45,9 @@
 //!   of a large packing (1500 grains crept at 6 % below the target pressure for 4e4
 //!   steps), hence the affine form. Both vanish at rest, so the final static state does
 //!   not depend on them, only the path there.
+//! * Rotations: free, unless [`CompressParams::hold_rotations`] holds them (torques
+//!   cancelled) during the approach, to keep the alignment of elongated grains that start
+//!   from a mixed loose state ([`mod@super::agitate`]); they are free while the packing settles.
 //! * Time step: `t_c/50` of the stiffest pair (the simulation default).
 //!
 //! # Stop criterion ([`StopCriterion`])
@@ -71,11 +74,13 @@
 
 use glam::DVec2;
 
+use super::agitate::{HoldRotations, hold_rotations};
 use super::damping::{AffineDamping, CompressionServo, WallDamping, affine_damping, box_servo_speeds};
 use super::params::check;
 pub use super::params::{CompressError, CompressParams, StopCriterion};
 use crate::experiment::wall_box::{BoxState, BoxWalls, Drive, WALL_NAMES, WallBox};
 use crate::experiment::{Advance, Ending, Stage};
+use crate::measure::TessellationNeighbours;
 use crate::prelude::*;
 use crate::sample::LooseSample;
 
@@ -155,8 +160,11 @@ pub fn compression_simulation(sample: &LooseSample, p: &CompressParams) -> Resul
         .spawn(&mut b);
     b.world.insert_resource(CompressionServo { wall_speed: p.wall_speed, damping: WallDamping::PerWall });
     b.world.init_resource::<AffineDamping>();
+    b.world.insert_resource(TessellationNeighbours::new(sample.neighbours.iter().map(|&[a, b]| [a as u64, b as u64])));
     b.add_systems(box_servo_speeds.in_set(ForceSystems::Control));
     b.add_systems(affine_damping.in_set(ForceSystems::Body));
+    b.world.insert_resource(HoldRotations(p.hold_rotations));
+    b.add_systems(hold_rotations.after(affine_damping).in_set(ForceSystems::Body));
     b.build().map_err(CompressError::Build)
 }
 
@@ -217,6 +225,7 @@ pub fn compress(sample: &LooseSample, p: &CompressParams) -> Result<Compressed, 
             settling_from = Some(step);
             sim.world.insert_resource(AffineDamping(p.settle_damping));
             sim.world.resource_mut::<CompressionServo>().damping = WallDamping::Volumetric;
+            sim.world.insert_resource(HoldRotations(false));
             note(
                 p.progress,
                 &format!(

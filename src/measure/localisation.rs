@@ -108,7 +108,7 @@ pub fn layer_means(layers: &Layers, ys: &[f64], values: &[f64]) -> LayerProfile 
 }
 
 /// The shear band found by [`band_width`]: edges in the units of the heights given.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BandWidth {
     /// `y_hi − y_lo`.
     pub width: f64,
@@ -175,13 +175,17 @@ pub struct RotationProfile {
     pub count: Vec<u64>,
     /// Increments added.
     pub increments: u64,
+    /// The band of each increment alone (80 % of the peak of its own `|Δθ|/Δγ` profile), in
+    /// the order added; absent in checkpoints written before it was kept.
+    #[serde(default)]
+    pub bands: Vec<BandWidth>,
 }
 
 impl RotationProfile {
     /// An empty profile of `n` layers (at least 1).
     pub fn new(n: usize) -> Self {
         let n = n.max(1);
-        Self { n, sum: vec![0.0; n], sum_abs: vec![0.0; n], count: vec![0; n], increments: 0 }
+        Self { n, sum: vec![0.0; n], sum_abs: vec![0.0; n], count: vec![0; n], increments: 0, bands: Vec::new() }
     }
 
     /// Add one strain increment `dgamma` (> 0): grain `g` was at height `ys[g]` (m) at its
@@ -192,14 +196,21 @@ impl RotationProfile {
         if !(dgamma > 0.0) || layers.n != self.n {
             return;
         }
+        let (mut abs, mut count) = (vec![0.0; self.n], vec![0u64; self.n]);
         for (y, d) in ys.iter().zip(dtheta) {
             if let Some(k) = layers.layer_of(*y) {
                 self.sum[k] += d / dgamma;
                 self.sum_abs[k] += d.abs() / dgamma;
                 self.count[k] += 1;
+                abs[k] += d.abs() / dgamma;
+                count[k] += 1;
             }
         }
         self.increments += 1;
+        let mean: Vec<f64> = abs.iter().zip(&count).map(|(s, c)| if *c > 0 { s / *c as f64 } else { 0.0 }).collect();
+        if let Some(b) = band_width(&self.y_rel(), &mean, 0.8, (0.0, 1.0)) {
+            self.bands.push(b);
+        }
     }
 
     /// Relative heights of the layer centres.

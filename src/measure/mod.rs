@@ -8,7 +8,7 @@
 //!   [`anisotropy`] (deviators, quotients, the orientation tensor and their sign convention),
 //!   [`fabric`], [`inertia`], [`polar`] and [`histogram`] (distributions with bin edges),
 //!   [`localisation`] (layer profiles, shear-band width), [`layers`] (per-layer kinematics
-//!   and structure), [`rotation_stats`], and the ECS side in [`systems`]
+//!   and structure), [`rotation_stats`], [`memory`] (contacts between tessellation neighbours), and the ECS side in [`systems`]
 //!   ([`MicroMeasurePlugin`]).
 
 pub mod anisotropy;
@@ -19,6 +19,7 @@ pub mod histogram;
 pub mod inertia;
 pub mod layers;
 pub mod localisation;
+pub mod memory;
 pub mod polar;
 pub mod rotation_stats;
 pub mod stress;
@@ -31,6 +32,7 @@ pub use fabric::{GrainContacts, GrainFabric, MeanFabric, grain_fabric, grain_fab
 pub use histogram::{Histogram, HistogramAverage, average_density};
 pub use inertia::{MeanInertia, grain_inertia, grain_orientation_deg, long_axis_deg, polygon_inertia};
 pub use localisation::{BandWidth, Layers, RotationProfile, band_width, band_width_rel};
+pub use memory::{MemoryShare, TessellationNeighbours, memory_share, memory_share_by_height};
 pub use polar::{AngleRange, PolarAverage, PolarHistogram};
 pub use rotation_stats::{RotationSummary, rotation_pdf, rotation_summary};
 pub use stress::{ContactStress, contact_stress};

@@ -16,7 +16,7 @@
 //! while the aspect ratio of the summed second-moment tensor of all grains is λ to 0.6 %
 //! (6000 grains; the table is in `tests/sample/shape.rs`).
 //!
-//! [`Orientation::HR`] / [`Orientation::VR`] additionally rotate each grain about its
+//! [`Orientation::HR`] / [`Orientation::VR`] (and [`Orientation::IsoR`], unstretched) additionally rotate each grain about its
 //! centroid by a uniform random angle in `[0, 2π)` after the stretch. Rotated grains
 //! overlap their neighbours, so the sample must be spread apart ([`spread`]) by at least
 //! [`rotation_safe_spread`] before it is compressed. Spreading (centroids × factor) and
@@ -46,33 +46,41 @@ pub enum Orientation {
     /// Stretched as `V`, then each grain rotated randomly: `"VR"`.
     #[value(name = "VR")]
     VR,
+    /// Not stretched, each grain rotated randomly: `"isoR"`.
+    #[value(name = "isoR")]
+    IsoR,
 }
 
 impl Orientation {
     /// All orientations, in the order of their names in [`Orientation::NAMES`].
-    pub const ALL: [Orientation; 5] = [Self::Iso, Self::H, Self::V, Self::HR, Self::VR];
+    pub const ALL: [Orientation; 6] = [Self::Iso, Self::H, Self::V, Self::HR, Self::VR, Self::IsoR];
     /// The accepted names.
-    pub const NAMES: [&'static str; 5] = ["iso", "H", "V", "HR", "VR"];
+    pub const NAMES: [&'static str; 6] = ["iso", "H", "V", "HR", "VR", "isoR"];
 
-    /// Canonical name (`"iso"`, `"H"`, `"V"`, `"HR"`, `"VR"`).
+    /// Canonical name (`"iso"`, `"H"`, `"V"`, `"HR"`, `"VR"`, `"isoR"`).
     pub fn name(self) -> &'static str {
         Self::NAMES[Self::ALL.iter().position(|o| *o == self).unwrap_or(0)]
     }
 
     /// Stretch factors `(s_x, s_y)` for aspect ratio `lambda` (≥ 1): `(√λ, 1/√λ)` for H/HR,
-    /// `(1/√λ, √λ)` for V/VR, `(1, 1)` for Iso.
+    /// `(1/√λ, √λ)` for V/VR, `(1, 1)` for iso/isoR.
     pub fn stretch_factors(self, lambda: f64) -> DVec2 {
         let r = lambda.sqrt();
         match self {
-            Self::Iso => DVec2::ONE,
+            Self::Iso | Self::IsoR => DVec2::ONE,
             Self::H | Self::HR => DVec2::new(r, 1.0 / r),
             Self::V | Self::VR => DVec2::new(1.0 / r, r),
         }
     }
 
-    /// Whether each grain is rotated by a random angle (HR, VR).
+    /// Whether each grain is rotated by a random angle (HR, VR, isoR).
     pub fn rotates(self) -> bool {
-        matches!(self, Self::HR | Self::VR)
+        matches!(self, Self::HR | Self::VR | Self::IsoR)
+    }
+
+    /// Whether the grains are stretched by λ (H, V, HR, VR).
+    pub fn stretches(self) -> bool {
+        !matches!(self, Self::Iso | Self::IsoR)
     }
 }
 
@@ -82,9 +90,9 @@ impl std::fmt::Display for Orientation {
     }
 }
 
-/// An orientation name that is none of `"iso"`, `"H"`, `"V"`, `"HR"`, `"VR"`.
+/// An orientation name that is none of `"iso"`, `"H"`, `"V"`, `"HR"`, `"VR"`, `"isoR"`.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown orientation {:?}; allowed values: iso, H, V, HR, VR", self.0)]
+#[error("unknown orientation {:?}; allowed values: iso, H, V, HR, VR, isoR", self.0)]
 pub struct ParseOrientationError(pub String);
 
 impl std::str::FromStr for Orientation {

@@ -40,6 +40,7 @@
 
 use glam::DVec2;
 
+use super::adjacency::tessellation_neighbours;
 use super::elongation::{Orientation, apply_orientation, spread};
 use super::rng::Rng;
 use super::tessellation::{Domain, TessellationError, TessellationParams, lattice_shape, tessellate};
@@ -86,6 +87,9 @@ pub struct LooseSample {
     pub mean_diameter: f64,
     /// Total grain area `V_S`, m².
     pub solid_area: f64,
+    /// Pairs of grains (by index) whose tessellation cells share an edge, periodic seams
+    /// included ([`super::adjacency`]).
+    pub neighbours: Vec<[u32; 2]>,
 }
 
 /// Why a loose sample could not be made.
@@ -115,6 +119,7 @@ pub fn loose_sample(p: &LooseParams) -> Result<LooseSample, LooseError> {
         tp.height_d = 1.0;
     }
     let mut t = tessellate(&tp).map_err(LooseError::Tessellation)?;
+    let neighbours = tessellation_neighbours(&t);
     let mut rng = Rng::stream(tp.seed, 1);
     let angles = apply_orientation(&mut t.cells, &mut t.domain, p.aspect, p.orientation, &mut rng);
     t.domain.periodic_x = false;
@@ -144,6 +149,7 @@ pub fn loose_sample(p: &LooseParams) -> Result<LooseSample, LooseError> {
         domain: t.domain,
         mean_diameter: tp.mean_diameter,
         solid_area,
+        neighbours,
     })
 }
 

@@ -22,6 +22,7 @@
 //!
 //! Units: lengths m, areas m², areal density kg/m², angles rad.
 
+pub mod adjacency;
 pub mod elongation;
 mod exact_json;
 pub mod loose;
@@ -32,6 +33,7 @@ pub mod shape_stats;
 pub mod svg;
 pub mod tessellation;
 
+pub use adjacency::tessellation_neighbours;
 pub use elongation::{
     Orientation, ParseOrientationError, apply_orientation, rotate_about_centroid, rotate_randomly,
     rotation_safe_spread, spread, stretch,

@@ -10,6 +10,7 @@
 //!   "seed": 7,
 //!   "material": {...},               // optional: contact material of the experiment
 //!   "preparation": {...},            // optional: how it was compressed (see `preparation`)
+//!   "tessellation_neighbours": [[0, 1], [0, 50], ...],  // optional: see below
 //!   "grains": [
 //!     {"id": 0, "vertices": [[x, y], ...], "velocity": [vx, vy], "angular_velocity": w,
 //!      "angle": a, "wall": null},
@@ -21,7 +22,10 @@
 //! Vertices are in the world frame (m), counter-clockwise; `velocity` (m/s),
 //! `angular_velocity` (rad/s) and `angle` (rad, rotation applied to the grain since its
 //! generation; informational) are optional; `wall` is an optional tag (string or null)
-//! naming the rigid wall layer a grain belongs to. [`Packing::write`] puts one grain per
+//! naming the rigid wall layer a grain belongs to. `tessellation_neighbours` (optional) lists
+//! the pairs of grain ids `[a, b]`, `a < b`, whose cells shared an edge in the tessellation
+//! the grains were cut from ([`super::adjacency`]); a shear run measures from it how much of
+//! the tiling the packing remembers ([`crate::measure::memory`]). [`Packing::write`] puts one grain per
 //! line.
 //!
 //! [`Packing::read`] validates the format name and version before anything else, then
@@ -79,6 +83,10 @@ pub struct Packing {
     /// How the sample was compressed; present exactly for compressed samples.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub preparation: Option<Preparation>,
+    /// Pairs of grain ids `[a, b]` (`a < b`) that were neighbours in the tessellation the
+    /// grains came from, if recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tessellation_neighbours: Option<Vec<[u64; 2]>>,
     /// The grains.
     pub grains: Vec<GrainRecord>,
 }
@@ -228,6 +236,7 @@ impl Packing {
             seed,
             material: None,
             preparation: None,
+            tessellation_neighbours: None,
             grains,
         }
     }
@@ -287,6 +296,13 @@ impl Packing {
         if self.grains.is_empty() {
             return Err(PackingError::Invalid("grains is empty: a packing needs grains".into()));
         }
+        for (k, [a, b]) in self.tessellation_neighbours.iter().flatten().enumerate() {
+            if a >= b || !first.contains_key(a) || !first.contains_key(b) {
+                return Err(PackingError::Invalid(format!(
+                    "tessellation_neighbours[{k}] = [{a}, {b}]: must be two grain ids of this packing, the smaller first"
+                )));
+            }
+        }
         self.check_scale()
     }
 
@@ -337,6 +353,9 @@ impl Packing {
         }
         if let Some(p) = &self.preparation {
             s += &format!("  \"preparation\": {},\n", compact(p)?);
+        }
+        if let Some(t) = &self.tessellation_neighbours {
+            s += &format!("  \"tessellation_neighbours\": {},\n", compact(t)?);
         }
         s += "  \"grains\": [";
         for (k, g) in self.grains.iter().enumerate() {
@@ -479,6 +498,11 @@ fn check_header_fields(header: &Value) -> Result<(), PackingError> {
             return bad(&format!("material.{k}"), "a number", x);
         }
         serde_json::from_value::<Material>(v.clone()).map_err(|e| PackingError::Invalid(format!("material: {e}")))?;
+    }
+    if let Some(v) = header.get("tessellation_neighbours").filter(|v| !v.is_null()) {
+        serde_json::from_value::<Vec<[u64; 2]>>(v.clone()).map_err(|e| {
+            PackingError::Invalid(format!("tessellation_neighbours: must be a list of pairs of grain ids ({e})"))
+        })?;
     }
     if let Some(v) = header.get("preparation").filter(|v| !v.is_null()) {
         serde_json::from_value::<Preparation>(v.clone())

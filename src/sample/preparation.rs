@@ -49,6 +49,21 @@ pub struct Preparation {
     /// [`crate::compression::run`]); absent when the frictionless packing met the stop criterion.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub relaxed_from: Option<u64>,
+    /// Root-mean-square displacement (mean diameters) reached by the granular gas that ran
+    /// before the compression ([`crate::compression::agitate()`]); absent: no agitation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub agitation: Option<f64>,
+    /// Time steps of that gas.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub agitation_steps: Option<u64>,
+    /// Whether the rotations were held while the walls approached
+    /// ([`crate::compression::CompressParams::hold_rotations`]).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub hold_rotations: bool,
+    /// Share of the final packing's grain–grain contacts between tessellation neighbours
+    /// ([`crate::measure::memory`]); absent in files written before it was measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tessellation_memory: Option<f64>,
 }
 
 impl Preparation {
@@ -74,8 +89,14 @@ impl Preparation {
                 return Err(format!("preparation.{name}[{k}] is not finite"));
             }
         }
-        if !["iso", "H", "V", "HR", "VR"].contains(&self.orientation.as_str()) {
-            return Err(format!("preparation.orientation = {:?}; allowed: iso, H, V, HR, VR", self.orientation));
+        for (name, v) in [("agitation", self.agitation), ("tessellation_memory", self.tessellation_memory)] {
+            if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+                return Err(format!("preparation.{name} = {v} is out of range (finite, >= 0)"));
+            }
+        }
+        let names = crate::sample::Orientation::NAMES;
+        if !names.contains(&self.orientation.as_str()) {
+            return Err(format!("preparation.orientation = {:?}; allowed: {}", self.orientation, names.join(", ")));
         }
         Ok(())
     }

@@ -27,7 +27,8 @@ use super::series::Row;
 use super::setup::{ShearCell, rebuild_shear_cell};
 use crate::checkpoint::{CheckpointError, load, save};
 use crate::measure::{
-    LayerRotation, MeasureEvery, MicroTensors, PolarDistributions, RotationDistribution, RotationReference, ShearStrain,
+    LayerRotation, MeasureEvery, MicroTensors, PolarDistributions, RotationDistribution, RotationReference,
+    ShearStrain, TessellationNeighbours,
 };
 use crate::state::SimState;
 
@@ -79,6 +80,10 @@ pub struct Measures {
     pub layer_series: LayerSeries,
     /// Sampling interval in force, steps.
     pub every: u64,
+    /// The packing's tessellation neighbours, if it recorded them (absent in checkpoints
+    /// written before they were kept).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tessellation_neighbours: Option<Vec<[u64; 2]>>,
 }
 
 impl Measures {
@@ -96,6 +101,7 @@ impl Measures {
             sample: *w.resource::<MacroSample>(),
             layer_series: w.resource::<LayerSeries>().clone(),
             every: w.get_resource::<MeasureEvery>().map_or(0, |m| m.0),
+            tessellation_neighbours: w.get_resource::<TessellationNeighbours>().map(TessellationNeighbours::pairs),
         }
     }
 
@@ -116,6 +122,9 @@ impl Measures {
         w.insert_resource(self.sample);
         w.insert_resource(self.layer_series.clone());
         w.insert_resource(MeasureEvery(self.every));
+        if let Some(pairs) = &self.tessellation_neighbours {
+            w.insert_resource(TessellationNeighbours::new(pairs.iter().copied()));
+        }
     }
 }
 

@@ -27,10 +27,20 @@ pub struct ShearConfig {
     pub height: f64,
     /// Grain aspect ratio λ ≥ 1 (paper: 1.0 and 2.3).
     pub aspect: f64,
-    /// Initial grain orientation: iso, H, V, HR, VR.
+    /// Initial grain orientation: iso, H, V, HR, VR, isoR.
     pub orientation: String,
     /// Seed of the sample.
     pub seed: u64,
+    /// Spread factor f of the loose state (dimensionless, > 1); absent: 1.2, or the
+    /// overlap-free factor with a margin for randomly turned grains (`crate::sample::loose`).
+    pub spread: Option<f64>,
+    /// Agitation before the compression: the root-mean-square displacement, in mean
+    /// diameters, of a frictionless granular gas with rotations held
+    /// (`crate::compression::agitate`); 0: none (the paper's preparation).
+    pub agitation: f64,
+    /// Hold the grains' rotations while the compression's walls approach, until the packing
+    /// jams (`crate::compression::CompressParams::hold_rotations`).
+    pub hold_rotations: bool,
     /// Mean area-equivalent grain diameter d, m.
     pub diameter: f64,
     /// Areal density of the grains ρ, kg/m².
@@ -96,6 +106,9 @@ pub struct ShearConfig {
     pub top_moves_positive_x: bool,
     /// Horizontal layers of the rotation profile (`profile.csv`).
     pub layers: usize,
+    /// Free grains whose position and angle are written at every sample to `tracks.csv`
+    /// (`crate::shear::tracks`); 0: none.
+    pub track: usize,
     /// Strain increment Δγ over which the profile's rotations are accumulated (paper: 1,
     /// the default). Only increments completed inside `[steady_from, strain]` count, so a
     /// steady window shorter than one increment gives no profile and no band width.
@@ -133,6 +146,9 @@ impl Default for ShearConfig {
             aspect: 1.0,
             orientation: "iso".into(),
             seed: 1,
+            spread: None,
+            agitation: 0.0,
+            hold_rotations: false,
             diameter: 1e-3,
             density: m.density,
             pressure: 1.6e5,
@@ -159,6 +175,7 @@ impl Default for ShearConfig {
             settle_damping: 2000.0,
             top_moves_positive_x: false,
             layers: 20,
+            track: 0,
             profile_increment: 1.0,
             packing: None,
             checkpoint_every: 10.0,
@@ -189,13 +206,16 @@ fn check(ok: bool, key: &'static str, value: impl ToString, allowed: impl Into<S
 }
 
 /// Every key of the TOML file (the fields of [`ShearConfig`], in order).
-pub const KEYS: [&str; 41] = [
+pub const KEYS: [&str; 45] = [
     "particles",
     "width",
     "height",
     "aspect",
     "orientation",
     "seed",
+    "spread",
+    "agitation",
+    "hold_rotations",
     "diameter",
     "density",
     "pressure",
@@ -222,6 +242,7 @@ pub const KEYS: [&str; 41] = [
     "settle_damping",
     "top_moves_positive_x",
     "layers",
+    "track",
     "profile_increment",
     "packing",
     "checkpoint_every",
@@ -278,12 +299,12 @@ fn show_toml(v: &toml::Value) -> String {
 /// The type a key's value must have, for a message.
 fn expected_type(key: &str) -> &'static str {
     match key {
-        "particles" | "threads" | "layers" => "a non-negative integer",
+        "particles" | "threads" | "layers" | "track" => "a non-negative integer",
         "seed" | "every" | "settle_steps" | "rrd_every" => "a non-negative integer",
         "integrator" => "\"gear\" or \"verlet\"",
         "orientation" | "rrd_colour" | "rrd_forces" => "a string",
         "packing" | "rrd" | "vtk" => "a string (a path)",
-        "settle_lateral" | "top_moves_positive_x" | "energy" => "true or false",
+        "settle_lateral" | "top_moves_positive_x" | "energy" | "hold_rotations" => "true or false",
         _ => "a number",
     }
 }
@@ -434,13 +455,22 @@ impl ShearConfig {
         check(pos(self.height) && self.height <= 1e6, "height", self.height, "> 0 and ≤ 1e6 mean diameters")?;
         check(self.aspect.is_finite() && (1.0..=10.0).contains(&self.aspect), "aspect", self.aspect, "1 to 10")?;
         let orientation = self.orientation.parse::<Orientation>();
-        check(orientation.is_ok(), "orientation", &self.orientation, "one of iso, H, V, HR, VR")?;
+        check(orientation.is_ok(), "orientation", &self.orientation, "one of iso, H, V, HR, VR, isoR")?;
+        if let Some(f) = self.spread {
+            check(f.is_finite() && f > 1.0 && f <= 20.0, "spread", f, "> 1 and ≤ 20")?;
+        }
+        check(
+            nonneg(self.agitation) && self.agitation <= 1000.0,
+            "agitation",
+            self.agitation,
+            "0 to 1000 (mean diameters)",
+        )?;
         if let (Ok(o), None) = (orientation, &self.packing) {
             check(
-                o != Orientation::Iso || self.aspect == 1.0,
+                o.stretches() || self.aspect == 1.0,
                 "aspect",
                 self.aspect,
-                "1 with orientation = iso (iso grains are not stretched; give H, V, HR or VR)",
+                "1 with orientation = iso or isoR (those grains are not stretched; give H, V, HR or VR)",
             )?;
             if let Err(e) = crate::sample::check_lattice(self.particles, self.width / self.height, self.aspect, o) {
                 let allowed = format!("a count whose lattice fits width/height: {e}");
@@ -675,6 +705,9 @@ impl ShearConfig {
             if let Some(p) = &packing.preparation {
                 c.aspect = p.aspect;
                 c.orientation = p.orientation.clone();
+                c.spread = Some(p.spread);
+                c.agitation = p.agitation.unwrap_or(0.0);
+                c.hold_rotations = p.hold_rotations;
             }
         }
         c
@@ -693,7 +726,8 @@ impl ShearConfig {
         let body = self.to_toml();
         match &self.packing {
             Some(path) => format!(
-                "# Grains from {}: particles, aspect, orientation, seed, diameter and density are that packing's;\n\
+                "# Grains from {}: particles, aspect, orientation, seed, spread, agitation, hold_rotations, diameter \
+                 and density are that packing's;\n\
                  # width and height only shape generated samples.\n{body}",
                 path.display()
             ),

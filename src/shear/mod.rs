@@ -19,6 +19,7 @@
 //! * [`guard`]: the blow-up guard.
 //! * [`output`]: the output directory, checked before the run (writable, not another run's);
 
+pub mod band_stats;
 pub mod checkpoint;
 pub mod config;
 pub mod distributions;
@@ -35,6 +36,7 @@ pub mod sample;
 pub mod series;
 pub mod settle;
 pub mod setup;
+pub mod tracks;
 
 pub use config::ShearConfig;
 pub use measure::{MacroSample, ShearGeometry};

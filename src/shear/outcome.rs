@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use super::band_stats::BandStatistics;
 use super::config::ShearConfig;
 use super::layers::LayerSeries;
 use super::series::{MeanError, Row};
@@ -72,6 +73,13 @@ pub struct RunOutcome {
     pub failure: Option<String>,
     /// [`crate::simulation::Simulation::state_hash`] of the end state (hexadecimal).
     pub state_hash: String,
+    /// At the end: the tessellation memory of the contacts in each fifth of the height
+    /// between the wall layers' centroid lines, bottom first (`None` without a recorded
+    /// tessellation; a fifth without contacts is `None`).
+    pub end_memory: Option<Vec<Option<f64>>>,
+    /// The band per increment over the steady window: from the rotation profile, and from
+    /// the shear rate of the layer-mean v_x ([`super::band_stats`]).
+    pub band_statistics: (BandStatistics, BandStatistics),
 }
 
 /// The state of the cell when shearing begins (after settling, walls at rest).
@@ -97,6 +105,11 @@ pub struct StartState {
     pub stress_height: f64,
     /// Kinetic energy of the free grains, J.
     pub kinetic_energy: f64,
+    /// Share of the contacts between grains of the packing that join tessellation
+    /// neighbours ([`crate::measure::memory`]); `null` when the packing did not record its
+    /// tessellation.
+    #[serde(default)]
+    pub tessellation_memory: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -109,12 +122,27 @@ struct Band {
 }
 
 #[derive(Serialize)]
+struct BandStats<'a> {
+    rotation: &'a BandStatistics,
+    shear_rate: &'a BandStatistics,
+    note: &'static str,
+}
+
+#[derive(Serialize)]
+struct End<'a> {
+    /// See [`RunOutcome::end_memory`].
+    tessellation_memory_by_fifth: Option<&'a [Option<f64>]>,
+}
+
+#[derive(Serialize)]
 struct Summary<'a> {
     version: &'static str,
     ending: &'a RunEnding,
     shear_band: Option<Band>,
     shear_band_signed: Option<Band>,
+    band_statistics: BandStats<'a>,
     start: &'a StartState,
+    end: End<'a>,
     steady_state_window: String,
     steady_state: &'a BTreeMap<String, MeanError>,
     samples: usize,
@@ -153,7 +181,16 @@ pub fn write_summary(config: &ShearConfig, o: &RunOutcome, out: &Path) -> Result
             upper,
             note: "the same on signed_rotation_per_strain, turned to the sense of the net rotation",
         }),
+        band_statistics: BandStats {
+            rotation: &o.band_statistics.0,
+            shear_rate: &o.band_statistics.1,
+            note: "per completed increment of the steady window, the band (80 % of the peak) of that increment alone: \
+                   rotation from its mean |Δθ|/Δγ per layer, shear_rate from |∂v̄_x/∂y| (central differences) of the layer means of \
+                   layers.csv over the unit of strain; centre = midpoint of the edges; heights in units of h; \
+                   SD = sample standard deviation over the increments (the SD of the centre is the wandering)",
+        },
         start: &o.start,
+        end: End { tessellation_memory_by_fifth: o.end_memory.as_deref() },
         steady_state_window: format!(
             "samples with strain in [{}, {}]; error = block-averaged standard error of the mean",
             config.steady_from, config.strain

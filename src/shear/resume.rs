@@ -25,7 +25,7 @@ use crate::prelude::*;
 /// Keys of the configuration a branch may change. Every other key must equal the
 /// checkpoint's: they describe the sample, the walls or the contact law the saved state was
 /// made with.
-pub const BRANCH_KEYS: [&str; 17] = [
+pub const BRANCH_KEYS: [&str; 18] = [
     "velocity",
     "strain",
     "steady_from",
@@ -38,6 +38,7 @@ pub const BRANCH_KEYS: [&str; 17] = [
     "threads",
     "every",
     "profile_increment",
+    "track",
     "checkpoint_every",
     "rrd",
     "rrd_every",

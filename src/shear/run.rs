@@ -48,6 +48,7 @@ use super::settle::{self, Settling};
 use super::setup::{ShearCell, build_shear_cell};
 use crate::measure::{
     LayerRotation, MeasureEvery, MicroTensors, PolarDistributions, RotationDistribution, RotationReference,
+    memory_share, memory_share_by_height,
 };
 use crate::prelude::*;
 use crate::sample::Packing;
@@ -90,7 +91,15 @@ fn measure_start(cell: &mut ShearCell) -> StartState {
         normal_force: m.normal_force,
         stress_height: m.stress_height,
         kinetic_energy: m.kinetic_energy,
+        tessellation_memory: memory_share(w).and_then(|s| s.share()),
     }
+}
+
+/// The tessellation memory by fifth of the height between the wall layers' centroid lines.
+fn memory_by_fifth(cell: &mut ShearCell) -> Option<Vec<Option<f64>>> {
+    let (bottom, top) = current_layers(cell);
+    let fifths = memory_share_by_height(&cell.sim.world, 5, bottom, top)?;
+    Some(fifths.iter().map(|m| m.share()).collect())
 }
 
 pub(super) fn set_friction(cell: &mut ShearCell, mu: f64) {
@@ -132,6 +141,7 @@ pub struct ShearRun {
     pub(super) series: Option<CsvWriter>,
     pub(super) layers: Option<LayersWriter>,
     energy: Option<CsvWriter>,
+    pub(super) tracks: Option<super::tracks::Tracks>,
     session: Instant,
     last_checkpoint: Instant,
     failure: Option<String>,
@@ -174,6 +184,7 @@ impl ShearRun {
             series: None,
             layers: None,
             energy: None,
+            tracks: None,
             session: Instant::now(),
             last_checkpoint: Instant::now(),
             failure: None,
@@ -355,6 +366,12 @@ impl ShearRun {
             columns.extend(ENERGY_COLUMNS.iter().map(|c| Column::new(c, "J per metre of depth", ColumnKind::Value)));
             self.energy = Some(io(&path, CsvWriter::create(&path, &columns))?);
         }
+        if self.config.track > 0 {
+            let path = self.out.join("tracks.csv");
+            let keep = self.record.layers.last().map_or(0, |(step, ..)| *step);
+            let tracks = super::tracks::Tracks::open(&path, &mut self.cell.sim.world, self.config.track, keep);
+            self.tracks = Some(io(&path, tracks)?);
+        }
         Ok(())
     }
 
@@ -429,6 +446,10 @@ impl ShearRun {
             io(&path, csv.push(&row))?;
         }
         self.record.layers.push((s.step, s.strain, ls));
+        if let Some(t) = self.tracks.as_mut() {
+            let path = self.out.join("tracks.csv");
+            io(&path, t.push(&mut self.cell.sim.world, s.step, s.strain))?;
+        }
         if self.record.initial_polar.is_none() {
             self.record.initial_polar = Some(self.cell.sim.world.resource::<PolarDistributions>().clone());
         }
@@ -447,6 +468,7 @@ impl ShearRun {
     /// Close the recordings, write the distributions, the summary, the end packing and the
     /// checkpoint (not after a blow-up).
     fn finish(&mut self, ending: RunEnding, grains: usize) -> Result<RunOutcome, RunError> {
+        let end_memory = memory_by_fifth(&mut self.cell);
         let (recording, record_error) = match crate::record::finish(&mut self.cell.sim.world) {
             Ok(stats) => (stats, None),
             Err(e) => (Vec::new(), Some(e)),
@@ -463,6 +485,11 @@ impl ShearRun {
         let band_signed = if lr.profile.increments > 0 { lr.profile.band_width_signed() } else { None }
             .map(|b| (b.width, b.lower, b.upper));
         let profile_entries = (lr.profile.entries(), lr.profile.increments);
+        let layer_rows: Vec<(f64, LayerSeries)> = self.record.layers.iter().map(|(_, g, l)| (*g, l.clone())).collect();
+        let band_statistics = (
+            super::band_stats::from_rotation(&lr.profile.bands),
+            super::band_stats::from_shear_rate(&layer_rows, self.config.steady_from, self.config.strain),
+        );
         let samples = self.record.rows();
         let steps = match self.record.stage {
             Phase::Shearing { steps } => steps,
@@ -485,7 +512,7 @@ impl ShearRun {
             grains,
             free_grains: w.resource::<MicroTensors>().grains,
             width: w.resource::<ShearGeometry>().width,
-            layers: self.record.layers.iter().map(|(_, g, l)| (*g, l.clone())).collect(),
+            layers: layer_rows,
             threads: self.cell.sim.threads(),
             pipeline: self.cell.sim.pipeline_name(),
             h0: self.record.h0,
@@ -493,6 +520,8 @@ impl ShearRun {
             recording,
             failure: self.failure.clone(),
             state_hash,
+            end_memory,
+            band_statistics,
         };
         super::outcome::write_summary(&self.config, &outcome, &out)?;
         if ending != RunEnding::Failed {

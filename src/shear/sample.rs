@@ -1,10 +1,10 @@
 //! The sample a shear run starts from when no packing file is given: the paper's
 //! preparation ([`crate::compression::generate()`]: Voronoi lattice grains, elongation, spreading,
-//! isotropic compression by four walls with μ = 0 to the confining pressure), with the
+//! the agitation when `agitation` > 0, isotropic compression by four walls with μ = 0 to the confining pressure), with the
 //! shear run's grains, geometry, seed, material and pressure.
 
 use super::config::ShearConfig;
-use crate::compression::{CompressParams, generate};
+use crate::compression::{Agitation, CompressParams, generate};
 use crate::params::Material;
 use crate::sample::{LooseParams, Orientation, Packing, TessellationParams, box_aspect_note};
 
@@ -22,7 +22,7 @@ pub fn generate_for(config: &ShearConfig, progress: bool) -> Result<Packing, Str
         },
         aspect: config.aspect,
         orientation,
-        spread: None,
+        spread: config.spread,
     };
     let ratio = config.width / config.height;
     if let Some(note) = box_aspect_note(config.particles, ratio, config.aspect, orientation) {
@@ -34,6 +34,8 @@ pub fn generate_for(config: &ShearConfig, progress: bool) -> Result<Packing, Str
         material,
         threads: config.threads,
         progress,
+        agitation: (config.agitation > 0.0).then(|| Agitation::to(config.agitation)),
+        hold_rotations: config.hold_rotations,
         ..CompressParams::default()
     };
     let t0 = std::time::Instant::now();

@@ -13,7 +13,7 @@ use glam::{DMat2, DVec2};
 
 use super::config::ShearConfig;
 use super::measure::{ShearGeometry, ShearMeasurePlugin};
-use crate::measure::MicroMeasurePlugin;
+use crate::measure::{MicroMeasurePlugin, TessellationNeighbours};
 use crate::prelude::*;
 use crate::sample::{Domain, GrainRecord, Packing};
 
@@ -108,6 +108,9 @@ pub fn build_shear_cell_with(
     let mut material = config.material();
     material.density = packing.density;
     b.materials(vec![material]);
+    if let Some(pairs) = &packing.tessellation_neighbours {
+        b.world.insert_resource(TessellationNeighbours::new(pairs.iter().copied()));
+    }
     let layers = classify(packing, config.wall_layer * d);
     let (mut top, mut bottom) = (Vec::new(), Vec::new());
     let (mut area_free, mut area_wall) = (0.0, 0.0);
@@ -250,5 +253,6 @@ pub fn end_packing(cell: &mut ShearCell, config: &ShearConfig, sample: (f64, f64
         m
     });
     packing.grains = grains;
+    packing.tessellation_neighbours = world.get_resource::<TessellationNeighbours>().map(TessellationNeighbours::pairs);
     packing
 }

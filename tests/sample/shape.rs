@@ -17,9 +17,9 @@ fn orientation_names_round_trip() {
     for o in Orientation::ALL {
         assert_eq!(o.to_string().parse::<Orientation>(), Ok(o));
     }
-    assert_eq!(Orientation::ALL.map(|o| o.to_string()), ["iso", "H", "V", "HR", "VR"]);
+    assert_eq!(Orientation::ALL.map(|o| o.to_string()), ["iso", "H", "V", "HR", "VR", "isoR"]);
     let e = "h".parse::<Orientation>().unwrap_err().to_string();
-    assert!(e.contains("\"h\"") && e.contains("iso, H, V, HR, VR"), "{e}");
+    assert!(e.contains("\"h\"") && e.contains("iso, H, V, HR, VR, isoR"), "{e}");
 }
 
 /// Shape statistics of 4 samples (6000 grains) per orientation, λ = 2.3.

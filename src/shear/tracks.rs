@@ -1,0 +1,75 @@
+//! Single-grain tracks: the position and angle of a fixed set of free grains at every
+//! sample, written to `tracks.csv` (config key `track`: how many grains; 0, the default,
+//! writes nothing). Columns: `step,strain,id,x,y,angle,long_axis` — centroid (m, x wrapped
+//! into the periodic cell), accumulated rotation since the packing (rad, unbounded) and the
+//! long-axis direction (degrees in [0°, 180°), [`crate::measure::grain_orientation_deg`]).
+//!
+//! The grains are `track` free grains spread evenly over the free ids in increasing order
+//! (every `N_free/track`-th), so the set depends only on the packing and the wall layers. A
+//! resumed run keeps the rows up to its checkpoint's last sample and appends; rows neither
+//! repeat nor skip.
+
+use std::fs::File;
+use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::path::Path;
+
+use bevy_ecs::prelude::*;
+
+use crate::measure::grain_orientation_deg;
+use crate::prelude::*;
+
+/// The header of `tracks.csv`.
+pub const TRACK_COLUMNS: &str = "step,strain,id,x,y,angle,long_axis";
+
+/// The open `tracks.csv` and the ids it follows.
+pub struct Tracks {
+    ids: Vec<u32>,
+    out: BufWriter<File>,
+}
+
+impl Tracks {
+    /// Open `path` for `count` grains of `world`; rows of an existing file with a step
+    /// above `keep_through` are dropped (a resumed run writes them again).
+    pub fn open(path: &Path, world: &mut World, count: usize, keep_through: u64) -> std::io::Result<Self> {
+        let mut free: Vec<u32> =
+            world.query_filtered::<&ParticleId, Without<WallMember>>().iter(world).map(|id| id.0).collect();
+        free.sort_unstable();
+        let count = count.min(free.len());
+        let ids: Vec<u32> = (0..count).map(|k| free[k * free.len() / count]).collect();
+        let mut kept = Vec::new();
+        if let Ok(f) = File::open(path) {
+            for line in BufReader::new(f).lines().skip(1) {
+                let line = line?;
+                let step = line.split(',').next().and_then(|s| s.parse::<u64>().ok());
+                if step.is_some_and(|s| s <= keep_through) {
+                    kept.push(line);
+                }
+            }
+        }
+        let mut out = BufWriter::new(File::create(path)?);
+        writeln!(out, "{TRACK_COLUMNS}")?;
+        for line in kept {
+            writeln!(out, "{line}")?;
+        }
+        out.flush()?;
+        Ok(Self { ids, out })
+    }
+
+    /// Append the tracked grains' rows for this sample.
+    pub fn push(&mut self, world: &mut World, step: u64, strain: f64) -> std::io::Result<()> {
+        let mut q = world.query_filtered::<(&ParticleId, &Position, &Angle, &Shape), Without<WallMember>>();
+        let mut rows: Vec<(u32, String)> = q
+            .iter(world)
+            .filter(|(id, ..)| self.ids.binary_search(&id.0).is_ok())
+            .map(|(id, x, a, s)| {
+                let axis = grain_orientation_deg(&s.0, a.0);
+                (id.0, format!("{step},{strain:e},{},{:e},{:e},{:e},{axis:e}", id.0, x.0.x, x.0.y, a.0))
+            })
+            .collect();
+        rows.sort_by_key(|r| r.0);
+        for (_, r) in rows {
+            writeln!(self.out, "{r}")?;
+        }
+        self.out.flush()
+    }
+}
