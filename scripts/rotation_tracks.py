@@ -13,9 +13,11 @@ ones), it reports:
   done in the intervals above the 90th percentile (a grain that flips spends little time
   turning).
 
-    python3 scripts/rotation_tracks.py docs/runs/v23-tracks [W_deg]
+    python3 scripts/rotation_tracks.py docs/runs/v23-tracks [W_deg] [theta_ref_deg]
 
-prints a Markdown table and writes RUN/rotation_tracks.md.
+(theta_ref_deg replaces the run's θ_I, e.g. the flowing layers' 157° of V).
+
+prints a Markdown table and writes RUN/rotation_tracks_<θ_I>.md.
 """
 import csv
 import math
@@ -36,6 +38,8 @@ def main():
     w = float(sys.argv[2]) if len(sys.argv) > 2 else 22.5
     series = list(csv.DictReader(open(os.path.join(run, "series.csv"))))
     theta_i = axial_mean_deg([float(r["theta_inertia"]) for r in series])
+    if len(sys.argv) > 3:
+        theta_i = float(sys.argv[3])
     tracks = defaultdict(list)
     for r in csv.DictReader(open(os.path.join(run, "tracks.csv"))):
         tracks[int(r["id"])].append((float(r["strain"]), float(r["angle"]), float(r["long_axis"])))
@@ -79,7 +83,7 @@ def main():
         f"| quantity | value |",
         f"|---|---|",
         f"| grains tracked / turning by more than π/2 | {len(tracks)} / {flowing} |",
-        f"| θ_I of the run (axial mean of `theta_inertia`) | {theta_i:.1f}° |",
+        f"| reference direction θ_I | {theta_i:.1f}° |",
         f"| sample interval Δγ | {dgamma:.4f} |",
         f"| share of time within ±{w}° of θ_I (uniform turning: {2 * w / 180:.2f}) | {near_time / total_time:.3f} |",
         f"| dwells: number, median and 90th percentile duration (strain) | {len(dwells)}, "
@@ -91,7 +95,7 @@ def main():
     ]
     text = "\n".join(lines) + "\n"
     print(text)
-    open(os.path.join(run, "rotation_tracks.md"), "w").write(text)
+    open(os.path.join(run, f"rotation_tracks_{theta_i:.0f}.md"), "w").write(text)
 
 
 if __name__ == "__main__":

@@ -45,6 +45,7 @@ pub mod laws;
 pub mod measure;
 pub mod params;
 pub mod record;
+pub mod run_lock;
 pub mod sample;
 pub mod schedule;
 pub mod shear;

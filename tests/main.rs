@@ -26,6 +26,7 @@ mod preparation;
 #[cfg(feature = "rerun")]
 mod record;
 mod referee;
+mod run_lock;
 mod sample;
 mod schedule;
 mod shear;

@@ -215,6 +215,8 @@ pub fn run(args: ShearArgs) -> Result<RunEnding, Failure> {
         crate::shear::output::prepare_output(&args.out, args.overwrite, cfg.rrd.as_deref(), cfg.vtk.as_deref())
             .map_err(Failure::Input)
     };
+    // One process at a time in a run directory, from before anything is written there.
+    let mut held = None;
     let packing = match &cfg.packing {
         Some(path) => Packing::read(path).map_err(|e| match e {
             PackingError::Io { .. } => Failure::Input(format!("--packing {e}")),
@@ -223,7 +225,9 @@ pub fn run(args: ShearArgs) -> Result<RunEnding, Failure> {
         None => {
             // Before minutes of compression; the generated sample is checked again below.
             cfg.check_physics(&GrainScale::estimate(&cfg)).map_err(|e| Failure::Input(e.to_string()))?;
+            held = lock_out(&args.out)?;
             prepare()?;
+            held = held.or(lock_out(&args.out)?);
             let p = crate::shear::sample::generate_for(&cfg, !args.quiet).map_err(Failure::Run)?;
             // Keep the generated sample: `--packing OUT/packing.json` skips the compression.
             p.write(args.out.join("packing.json")).map_err(|e| Failure::Run(e.to_string()))?;
@@ -231,12 +235,15 @@ pub fn run(args: ShearArgs) -> Result<RunEnding, Failure> {
         }
     };
     let warnings = cfg.check_physics(&GrainScale::of_packing(&packing)).map_err(|e| Failure::Input(e.to_string()))?;
+    held = held.or(lock_out(&args.out)?);
     prepare()?;
+    held = held.or(lock_out(&args.out)?);
     for w in warnings {
         eprintln!("warning: {w}");
     }
     crate::shear::run::install_interrupt_handler();
     let mut run = ShearRun::new(&cfg, &packing, &args.out, !args.quiet).map_err(input_or_run)?;
+    drop(held); // the run holds the lock now
     finish(&mut run)
 }
 
@@ -266,14 +273,25 @@ fn branch(from: &std::path::Path, args: &ShearArgs) -> Result<RunEnding, Failure
         estimated: false,
     };
     let warnings = cfg.check_physics(&scale).map_err(|e| Failure::Input(e.to_string()))?;
+    let lock = lock_out(&args.out)?;
     crate::shear::output::prepare_output(&args.out, args.overwrite, cfg.rrd.as_deref(), cfg.vtk.as_deref())
         .map_err(Failure::Input)?;
+    let _lock = lock.or(lock_out(&args.out)?);
     for w in warnings {
         eprintln!("warning: {w}");
     }
     crate::shear::run::install_interrupt_handler();
     let mut run = ShearRun::branch(from, &cfg, &args.out, !args.quiet).map_err(input_or_run)?;
     finish(&mut run)
+}
+
+/// The lock of the output directory ([`crate::run_lock`]) if it is a directory (the output
+/// checks create it or say why not; the lock is taken before and after them).
+fn lock_out(out: &std::path::Path) -> Result<Option<crate::run_lock::RunLock>, Failure> {
+    if !out.is_dir() {
+        return Ok(None);
+    }
+    crate::run_lock::acquire(out).map(Some).map_err(|e| Failure::Input(e.to_string()))
 }
 
 /// Errors before the first step are the input's; later ones the run's.

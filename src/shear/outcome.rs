@@ -235,6 +235,14 @@ pub enum RunError {
     /// A checkpoint could not be read or written, or does not fit the request.
     #[error("{0}")]
     Checkpoint(String),
+    /// The run directory is held by another process, or its lock could not be taken.
+    #[error("{0}")]
+    Locked(String),
+}
+
+/// Take the lock of the run directory `out` ([`crate::run_lock`]).
+pub(super) fn lock(out: &Path) -> Result<crate::run_lock::RunLock, RunError> {
+    crate::run_lock::acquire(out).map_err(|e| RunError::Locked(e.to_string()))
 }
 
 pub(super) fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, RunError> {

@@ -81,6 +81,7 @@ impl ShearRun {
     /// Continue the run in `out` from its checkpoint (module docs).
     pub fn resume(out: &Path, options: &ResumeOptions, progress: bool) -> Result<Self, RunError> {
         let path = out.join(FILE_NAME);
+        let lock = if out.is_dir() { Some(super::outcome::lock(out)?) } else { None };
         if !path.is_file() {
             return Err(RunError::Checkpoint(format!(
                 "{}: no checkpoint, so there is nothing to resume (a shear run writes {FILE_NAME} into its output \
@@ -145,7 +146,11 @@ impl ShearRun {
         let sample = (ck.measures.geometry.mean_diameter, density_of(&mut cell));
         let config_path = out.join("config.toml");
         super::outcome::io(&config_path, std::fs::write(&config_path, config.to_toml_described()))?;
-        let mut run = ShearRun::assemble(config, cell, record, out, progress, sample);
+        let lock = match lock {
+            Some(l) => l,
+            None => super::outcome::lock(out)?,
+        };
+        let mut run = ShearRun::assemble(config, cell, record, (out, lock), progress, sample);
         run.record_frames = false;
         if progress && (run.config.rrd.is_some() || run.config.vtk.is_some()) {
             eprintln!("note: recordings are not continued by a resumed run");
@@ -155,6 +160,7 @@ impl ShearRun {
 
     /// A new run in `out` from the checkpoint at `from` with `config` (module docs).
     pub fn branch(from: &Path, config: &ShearConfig, out: &Path, progress: bool) -> Result<Self, RunError> {
+        let lock = super::outcome::lock(out)?;
         let ck = ShearCheckpoint::load(from).map_err(checkpoint_error)?;
         let mut config = config.clone();
         // The sample's description stays the checkpoint's.
@@ -220,7 +226,7 @@ impl ShearRun {
         let config_path = out.join("config.toml");
         super::outcome::io(&config_path, std::fs::write(&config_path, config.to_toml_described()))?;
         let sample = (ck.measures.geometry.mean_diameter, density_of(&mut cell));
-        Ok(ShearRun::assemble(config, cell, record, out, progress, sample))
+        Ok(ShearRun::assemble(config, cell, record, (out, lock), progress, sample))
     }
 }
 

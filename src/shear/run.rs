@@ -142,6 +142,8 @@ pub struct ShearRun {
     pub(super) layers: Option<LayersWriter>,
     energy: Option<CsvWriter>,
     pub(super) tracks: Option<super::tracks::Tracks>,
+    /// The lock of `out`, held for the run's life.
+    _lock: crate::run_lock::RunLock,
     session: Instant,
     last_checkpoint: Instant,
     failure: Option<String>,
@@ -151,6 +153,7 @@ impl ShearRun {
     /// A new run of `config` on `packing` in `out`: writes `config.toml`, builds the cell.
     pub fn new(config: &ShearConfig, packing: &Packing, out: &Path, progress: bool) -> Result<Self, RunError> {
         config.validate().map_err(RunError::Config)?;
+        let lock = super::outcome::lock(out)?;
         io(out, std::fs::create_dir_all(out))?;
         let config_path = out.join("config.toml");
         io(&config_path, std::fs::write(&config_path, config.to_toml_for(packing)))?;
@@ -159,7 +162,7 @@ impl ShearRun {
             config.clone(),
             cell,
             RunRecord::new(),
-            out,
+            (out, lock),
             progress,
             (packing.mean_diameter, packing.density),
         ))
@@ -169,7 +172,7 @@ impl ShearRun {
         config: ShearConfig,
         cell: ShearCell,
         record: RunRecord,
-        out: &Path,
+        (out, lock): (&Path, crate::run_lock::RunLock),
         progress: bool,
         sample: (f64, f64),
     ) -> Self {
@@ -178,6 +181,7 @@ impl ShearRun {
             cell,
             record,
             out: out.to_path_buf(),
+            _lock: lock,
             progress,
             record_frames: true,
             sample,

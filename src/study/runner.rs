@@ -28,6 +28,8 @@ pub struct Tally {
     pub failed: usize,
     /// Runs stopped by a stop request (checkpointed) or not started because of one.
     pub stopped: usize,
+    /// Runs skipped because another process holds their directory ([`crate::run_lock`]).
+    pub held: usize,
     /// Whether a stop was requested.
     pub interrupted: bool,
 }
@@ -49,8 +51,13 @@ pub fn run(study: &Study, jobs: usize, exe: &Path, report_every: Duration) -> Re
     crate::shear::run::install_interrupt_handler();
     let n = study.runs.len();
     let mut pending = Vec::new();
-    let mut tally = Tally { completed: 0, failed: 0, stopped: 0, interrupted: false };
+    let mut tally = Tally { completed: 0, failed: 0, stopped: 0, held: 0, interrupted: false };
     for r in &study.runs {
+        if let Some(h) = crate::run_lock::holder(&r.dir) {
+            eprintln!("[{}] {}: skipped, another process runs it ({})", r.index, r.name, h.holder);
+            tally.held += 1;
+            continue;
+        }
         prepare_run(r)?;
         match state::state(&r.dir) {
             State::Completed => tally.completed += 1,
@@ -116,6 +123,11 @@ pub fn run(study: &Study, jobs: usize, exe: &Path, report_every: Duration) -> Re
                             tally.stopped += 1;
                             "stopped, checkpoint written".to_string()
                         }
+                        // Taken by another process between our look and its start.
+                        Some(c) if c == signals::EXIT_BAD_INPUT as i32 && crate::run_lock::holder(&r.dir).is_some() => {
+                            tally.held += 1;
+                            "skipped, another process runs it".to_string()
+                        }
                         // Our SIGTERM reached it before it could handle signals: nothing
                         // to continue from yet, not a failure (the next study run starts it).
                         None if forwarded => {
@@ -170,10 +182,11 @@ pub fn run(study: &Study, jobs: usize, exe: &Path, report_every: Duration) -> Re
     }
     tally.stopped += pending.len();
     eprintln!(
-        "study: {}/{n} completed, {} failed, {} stopped or not run{}",
+        "study: {}/{n} completed, {} failed, {} stopped or not run, {} held by another process{}",
         tally.completed,
         tally.failed,
         tally.stopped,
+        tally.held,
         if tally.interrupted { " (stopped by a signal: `polydem study run` again continues)" } else { "" }
     );
     Ok(tally)
