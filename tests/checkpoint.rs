@@ -267,3 +267,28 @@ fn a_long_run_with_walls_several_periods_on_resumes_bit_for_bit() {
         assert!(x == y, "{f} differs between the straight and the extended run");
     }
 }
+
+#[test]
+fn a_finished_run_extends_when_its_samples_are_offset_from_the_checks() {
+    // The clock measures every `every` steps counted from the start of the simulation, the
+    // shear stage checks every `every` steps counted from the start of shear, so the two grids
+    // are offset by the settle's S steps. A completed run's last chunk is partial (D shear
+    // steps); extending it, the first chunk is n = every − D mod every steps, and it holds no
+    // measurement when n < S mod every. That case used to stop with an internal error (no
+    // series row to take); it must go on, its rows in increasing steps (none repeated).
+    let probe = run_shear(&config(STRAIN / 2.0), &packing(), &tmp("extended-probe"), false).unwrap();
+    let (done, settle) = (probe.steps, probe.settle_steps);
+    let every = (5..400).find(|e| e - done % e < settle % e).expect("an interval with the offset");
+    println!("D = {done} shear steps, S = {settle} settle steps: every = {every}");
+    let dir = tmp("extended-offset");
+    let cfg = ShearConfig { every, ..config(STRAIN / 2.0) };
+    let o = run_shear(&cfg, &packing(), &dir, false).unwrap();
+    assert_eq!((o.ending, o.steps, o.settle_steps), (RunEnding::Completed, done, settle));
+    let before = o.samples.len();
+    let options = ResumeOptions { strain: Some(STRAIN), ..ResumeOptions::default() };
+    let o = ShearRun::resume(&dir, &options, false).unwrap().execute(&|_| false).unwrap();
+    assert_eq!(o.ending, RunEnding::Completed);
+    let steps: Vec<f64> = o.samples.iter().map(|r| r[0]).collect();
+    assert!(steps.windows(2).all(|w| w[1] > w[0]), "rows in increasing steps");
+    assert!(o.samples.len() > before + 5, "{} rows after the extension, {before} before", o.samples.len());
+}

@@ -243,4 +243,19 @@ fn the_papers_campaign_files_hold_the_papers_values() {
             assert!(seed_set.contains(&(o.to_string(), s)), "{o} seed {s}");
         }
     }
+    // The runs from packings without tessellation memory (docs/validation.md §3): the
+    // campaign's protocol, and every generated sample made with the mixed preparation.
+    for (file, runs) in [("mixed", 2), ("mixed-seeds", 4), ("mixed-heights", 2)] {
+        let study = Study::read(&root.join(format!("studies/{file}.toml"))).unwrap();
+        assert_eq!(study.runs.len(), runs, "{file}");
+        for run in &study.runs {
+            let c = &run.config;
+            assert_eq!((c.friction, c.normal_stiffness, c.pressure), (0.5, 1.6e8, 1.6e5), "{file}: material");
+            assert_eq!((c.velocity, c.strain, c.steady_from, c.dt_fraction), (0.4, 35.0, 10.0, 0.02), "{file}");
+            match &c.packing {
+                Some(p) => assert!(p.to_string_lossy().contains("-mixed-"), "{file}: {}", p.display()),
+                None => assert_eq!((c.spread, c.agitation, c.hold_rotations), (Some(2.0), 6.0, true), "{file}"),
+            }
+        }
+    }
 }

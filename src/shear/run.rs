@@ -416,7 +416,10 @@ impl ShearRun {
                 }
                 Advance::Check(_) => {}
             }
-            let s = self.sample()?;
+            // The check grid (steps of the stage) and the measurements (every `every`
+            // steps of the clock) are offset by the settle; the first check after extending a
+            // completed run can come before any measurement of this session: no new sample.
+            let Some(s) = self.sample()? else { continue };
             if self.failed(&mut stage, &format!("γ {:.4}  F_s/F_n {:.3}", s.strain, s.friction)) {
                 return Ok(RunEnding::Failed);
             }
@@ -428,10 +431,15 @@ impl ShearRun {
 
     /// Record the sample just measured: a series row, the layer profiles, the polar
     /// distributions' averages.
-    fn sample(&mut self) -> Result<MacroSample, RunError> {
+    /// `None` when no measurement was taken since the last sample.
+    fn sample(&mut self) -> Result<Option<MacroSample>, RunError> {
         let w = &self.cell.sim.world;
         let s = *w.resource::<MacroSample>();
-        let r = w.resource::<LatestRow>().values.clone();
+        let last = self.record.samples.last().map(|r| r[0] as u64);
+        let Some(latest) = w.get_resource::<LatestRow>().filter(|l| last.is_none_or(|step| l.step > step)) else {
+            return Ok(None);
+        };
+        let r = latest.values.clone();
         debug_assert_eq!(w.resource::<LatestRow>().step, s.step, "the series row is this sample's");
         let ls = w.resource::<LayerSeries>().clone();
         let series_path = self.out.join("series.csv");
@@ -466,7 +474,7 @@ impl ShearRun {
             p.branch_average.add(&b);
             p.orientation_average.add(&o);
         }
-        Ok(s)
+        Ok(Some(s))
     }
 
     /// Close the recordings, write the distributions, the summary, the end packing and the
