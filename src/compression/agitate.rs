@@ -96,8 +96,9 @@ pub fn agitate(
     let n = sample.cells.len();
     let velocities: Vec<DVec2> =
         (0..n).map(|_| a.speed * DVec2::from_angle(std::f64::consts::TAU * rng.uniform())).collect();
-    let masses: Vec<f64> = sample.cells.iter().map(|c| crate::geometry::polygon_area(&c.vertices)).collect();
-    let drift = velocities.iter().zip(&masses).map(|(v, m)| *v * *m).sum::<DVec2>() / masses.iter().sum::<f64>();
+    // One areal density for all grains: mass-weighted is area-weighted.
+    let areas: Vec<f64> = sample.cells.iter().map(|c| crate::geometry::polygon_area(&c.vertices)).collect();
+    let drift = velocities.iter().zip(&areas).map(|(v, a)| *v * *a).sum::<DVec2>() / areas.iter().sum::<f64>();
     let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
     let mut start = Vec::with_capacity(n);
     for (k, c) in sample.cells.iter().enumerate() {

@@ -97,10 +97,9 @@ pub fn memory_share_by_height(world: &World, bins: usize, y_lo: f64, y_hi: f64) 
     let width = (y_hi - y_lo) / bins as f64;
     for (p, g) in q.iter(world) {
         let k = ((g.point.y - y_lo) / width).floor();
-        if k >= 0.0 && (k as usize) < bins {
-            let s = t.share([(p.id_i, p.id_j)]);
-            out[k as usize].contacts += s.contacts;
-            out[k as usize].neighbour_contacts += s.neighbour_contacts;
+        if k >= 0.0 && (k as usize) < bins && t.ids.contains(&p.id_i) && t.ids.contains(&p.id_j) {
+            out[k as usize].contacts += 1;
+            out[k as usize].neighbour_contacts += usize::from(t.adjacent(p.id_i, p.id_j));
         }
     }
     Some(out)
