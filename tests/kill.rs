@@ -2,7 +2,9 @@
 //! 3 and a checkpoint, and `polydem resume` finishes it with files identical to a run that
 //! never stopped; SIGKILL at several moments leaves whole files only (series.csv in whole
 //! rows, a checkpoint that reads), and resuming after each kill ends with the straight run's
-//! series, byte for byte (rows neither repeated nor skipped).
+//! series, byte for byte (rows neither repeated nor skipped); a signal is answered within
+//! 2 s of wall time when samples are minutes apart, and a run stopped between two samples
+//! resumes to the straight run's files.
 
 use crate::common::summary_less_wall_time;
 use std::path::{Path, PathBuf};
@@ -32,7 +34,12 @@ fn inputs() -> &'static (PathBuf, PathBuf) {
 }
 
 fn shear(out: &Path, extra: &[&str]) -> Command {
-    let (packing, config) = inputs();
+    shear_with(out, &inputs().1, extra)
+}
+
+/// `polydem shear` of the shared packing with the configuration file `config`.
+fn shear_with(out: &Path, config: &Path, extra: &[&str]) -> Command {
+    let packing = &inputs().0;
     let mut c = Command::new(env!("CARGO_BIN_EXE_polydem"));
     c.args(["shear", "--quiet", "--threads", "1", "--packing"])
         .arg(packing)
@@ -189,4 +196,74 @@ fn sigterm_stops_generate_cleanly_without_writing() {
     assert!(err.contains("stopped by SIGTERM"), "{err}");
     assert!(started.elapsed() < Duration::from_secs(20), "acted on within a check");
     assert!(!out.exists(), "no packing written");
+}
+
+/// A configuration file `name` in the inputs' folder.
+fn config_file(name: &str, text: &str) -> PathBuf {
+    let path = inputs().1.with_file_name(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// SIGTERM once the shear phase has run for `after` (contacts_start.csv is written when it
+/// begins); the exit status and the seconds from the signal to the exit.
+fn terminate_while_shearing(child: Child, dir: &Path, after: Duration) -> (std::process::Output, f64) {
+    wait_for(&dir.join("contacts_start.csv"), 1);
+    std::thread::sleep(after);
+    signal(&child, libc::SIGTERM);
+    let sent = Instant::now();
+    let out = child.wait_with_output().unwrap();
+    (out, sent.elapsed().as_secs_f64())
+}
+
+fn shear_steps_of(dir: &Path) -> u64 {
+    let saved = polydem::shear::checkpoint::ShearCheckpoint::load(dir).expect("the checkpoint reads");
+    match saved.run.stage {
+        polydem::shear::checkpoint::Phase::Shearing { steps } => steps,
+        other => panic!("stopped while {other:?}"),
+    }
+}
+
+/// Samples minutes apart (one every 5·10⁷ steps, hours at this size): SIGTERM is answered
+/// within 2 s of wall time (the stage looks at the flag between pieces of about 0.5 s), with
+/// exit code 3 and a checkpoint between two samples.
+#[test]
+fn a_signal_is_answered_within_two_seconds_when_samples_are_minutes_apart() {
+    let config = config_file("sparse.toml", "velocity = 1.6\nstrain = 1000.0\nevery = 50000000\nsettle_steps = 2000\n");
+    let dir = tmp("sparse");
+    let child = shear_with(&dir, &config, &[]).spawn().unwrap();
+    let (out, seconds) = terminate_while_shearing(child, &dir, Duration::from_millis(1500));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    eprintln!("SIGTERM answered in {seconds:.2} s (checkpoint written)");
+    assert!(seconds < 2.0, "the signal took {seconds:.2} s to be answered");
+    let steps = shear_steps_of(&dir);
+    assert!(steps > 0 && steps < 50_000_000, "stopped between the shear's start and its first sample: {steps}");
+}
+
+/// A run stopped between two samples (samples 30 000 steps apart, seconds here; the stop half
+/// a second after the shear began, inside the first interval) resumes from that step to files identical to those of the run that never
+/// stopped.
+#[test]
+fn a_run_stopped_between_two_samples_resumes_bit_for_bit() {
+    let text = "velocity = 1.6\nstrain = 1.2\nsteady_from = 0.0\nevery = 30000\nsettle_steps = 2000\n";
+    let config = config_file("between.toml", text);
+    let straight = tmp("between-straight");
+    let out = shear_with(&straight, &config, &[]).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let dir = tmp("between");
+    let child = shear_with(&dir, &config, &[]).spawn().unwrap();
+    let (out, seconds) = terminate_while_shearing(child, &dir, Duration::from_millis(500));
+    assert_eq!(out.status.code(), Some(3), "finished before the signal? {}", String::from_utf8_lossy(&out.stderr));
+    let steps = shear_steps_of(&dir);
+    eprintln!("stopped after {steps} shear steps, {seconds:.2} s after the signal");
+    let clock = polydem::shear::checkpoint::ShearCheckpoint::load(&dir).unwrap().sim.step;
+    assert!(!clock.is_multiple_of(30_000), "the stop fell between two samples (clock step {clock})");
+    let out = resume(&dir);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in ["series.csv", "layers.csv", "profile.csv", "polar_branch.csv", "rotation_pdf.csv", "packing_end.json"] {
+        let (a, b) = (std::fs::read(straight.join(f)).unwrap(), std::fs::read(dir.join(f)).unwrap());
+        assert!(a == b, "{f} differs from the straight run's");
+    }
+    assert_eq!(summary_less_wall_time(&straight), summary_less_wall_time(&dir));
 }

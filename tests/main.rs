@@ -7,6 +7,7 @@ mod oracle;
 mod bad_input;
 mod biaxial;
 mod checkpoint;
+mod checkpoint_versions;
 mod cli;
 mod collisions;
 mod conservation;

@@ -103,6 +103,9 @@ fn study_expansion_of_axes_and_rows_names_directories() {
     assert_eq!(s.runs[1].name, "seed-4");
     assert_eq!(Study::parse("", Path::new("e.toml")).unwrap().runs[0].name, "run");
     // Refusals name the key.
+    let list = (1..=20).map(|k| format!("{}.0", k)).collect::<Vec<_>>().join(", ");
+    let big_axes =
+        &format!("[axes]\nstrain = [{list}]\nvelocity = [{list}]\nfriction = [{list}]\nsettle_steps = [{list}]\n");
     for (text, needle) in [
         ("[axes]\nfrikshun = [0.3]\n", "frikshun"),
         ("[base]\nstrian = 1\n", "`strain`"),
@@ -113,6 +116,9 @@ fn study_expansion_of_axes_and_rows_names_directories() {
         ("[axes]\nfriction = [0.3]\n[[rows]]\nfriction = 0.5\n", "rows[0].friction"),
         ("[[rows]]\nname = \"a\"\n[[rows]]\nname = \"a\"\n", "share the directory `a`"),
         ("[base]\npacking = \"p{sed}.json\"\n", "{sed}"),
+        // 20⁴ = 160 000 combinations, over the 100 000 a study may hold: refused before any
+        // is made (long axes would otherwise expand to any number of runs).
+        (big_axes, "more than 100000 runs"),
     ] {
         let e = Study::parse(text, Path::new("b.toml")).unwrap_err();
         assert!(e.contains(needle), "{text}: {e}");

@@ -317,11 +317,21 @@ pub fn report(o: &RunOutcome, cfg: &ShearConfig, out: &std::path::Path) {
         "{:?}: {} grains, {} shear steps (+{} settling) in {:.1} s, {:.2e} particle-steps/s",
         o.ending, o.grains, o.steps, o.settle_steps, o.wall_time, o.particle_steps_per_second
     );
-    if let (Some(f), Some(e)) = (f, e) {
-        println!(
-            "steady state (γ ≥ {}): F_s/F_n = {:.4} ± {:.4}, e = {:.4} ± {:.4}",
-            cfg.steady_from, f.mean, f.error, e.mean, e.error
-        );
+    match (f, e) {
+        (Some(f), Some(e)) if f.samples > 0 => {
+            let pm =
+                |x: f64| if x.is_finite() { format!(" ± {x:.4}") } else { " (too few samples for an error)".into() };
+            println!(
+                "steady state (γ ≥ {}, {} samples): F_s/F_n = {:.4}{}, e = {:.4}{}",
+                cfg.steady_from,
+                f.samples,
+                f.mean,
+                pm(f.error),
+                e.mean,
+                pm(e.error)
+            );
+        }
+        _ => println!("steady state (γ ≥ {}): no sample in the window yet", cfg.steady_from),
     }
     match o.ending {
         RunEnding::Interrupted => {

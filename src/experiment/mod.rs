@@ -4,6 +4,7 @@
 //! * [`stage`]: a stage runs the simulation in chunks to checks, until a condition, a step
 //!   budget, a stop request or a failure, and says how it ended ([`Ending`]); its step count
 //!   is what a checkpoint records ([`Stage::from_step`]).
+//! * [`pace`]: pieces of bounded wall time between checks, so a stop is answered soon.
 //! * [`progress`]: the one progress report (a bar on a terminal, plain lines in a log).
 //! * [`series`]: named columns with units filled from the world at a cadence, one CSV
 //!   writer, the latest row for recorders ([`LatestRow`]); [`statistics`]: steady-state
@@ -19,6 +20,7 @@
 
 pub mod box_stress;
 pub mod cadence;
+pub mod pace;
 pub mod packing;
 pub mod progress;
 pub mod series;

@@ -4,7 +4,8 @@
 //!
 //! A stage counts its own steps (`0` at its start, or where a checkpoint left it:
 //! [`Stage::from_step`]) and checks after every `check_every`-th of them, counted from the
-//! stage's start, so a resumed stage checks at the same steps as one that never stopped.
+//! stage's start (or shifted onto another grid, [`Stage::align`]), so a resumed stage checks
+//! at the same steps as one that never stopped.
 //!
 //! Two ways to drive one:
 //! * [`Stage::run`] with a condition: `Stage::new("consolidate").check_every(500)
@@ -13,13 +14,20 @@
 //!   (sample, write, checkpoint): `while let Advance::Check(steps) = stage.advance(&mut sim)
 //!   { …; if let Some(end) = stage.checked(&mut sim, &status) { … } }`.
 //!
+//! Between checks, a stage runs its steps in pieces of bounded wall time ([`Pace`], about
+//! half a second) and looks at the stop flag between pieces, so a signal is answered within
+//! a second however far apart the checks are; a stage stopped there has done a number of
+//! steps off the check grid, which a checkpoint records like any other.
+//!
 //! The order at a check is fixed: the caller's measurement first, then the failure checks
 //! ([`Stage::checked`]: every [`Stage::fail_when`], then the diagnostics), then the progress
 //! report; a caller that writes a checkpoint does so after `checked`, so a failed state is
 //! never checkpointed.
 
+use super::pace::Pace;
 use super::progress::Progress;
 use crate::prelude::*;
+use std::time::{Duration, Instant};
 
 /// How a stage ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -63,11 +71,14 @@ pub struct Stage<'a> {
     check_every: u64,
     max_steps: u64,
     done: u64,
+    offset: u64,
     report: Option<usize>,
     progress: Option<Progress>,
     chunk: Option<Chunk<'a>>,
     fail: Vec<FailCheck<'a>>,
     stop: Option<StopCheck<'a>>,
+    pace: Pace,
+    piece: u64,
 }
 
 impl<'a> Stage<'a> {
@@ -79,11 +90,14 @@ impl<'a> Stage<'a> {
             check_every: 1000,
             max_steps: u64::MAX,
             done: 0,
+            offset: 0,
             report: None,
             progress: None,
             chunk: None,
             fail: Vec::new(),
             stop: None,
+            pace: Pace::default(),
+            piece: 0,
         }
     }
 
@@ -105,14 +119,30 @@ impl<'a> Stage<'a> {
         self
     }
 
+    /// Check where `offset + steps` is a multiple of `check_every` instead of at multiples of
+    /// the stage's own steps: with `offset` the clock's step at the stage's start, the checks
+    /// fall on the steps that complete a multiple of `check_every` steps of the clock (those
+    /// a measurement every `check_every` steps is taken in).
+    pub fn align(mut self, offset: u64) -> Self {
+        self.offset = offset;
+        self
+    }
+
     /// Report progress on stderr ([`Progress`]) for a system of `grains` grains.
     pub fn progress(mut self, enabled: bool, grains: usize) -> Self {
         self.report = enabled.then_some(grains);
         self
     }
 
+    /// Look at the stop flag at least every `seconds` of wall time between checks (default
+    /// [`DEFAULT_TARGET`](super::pace::DEFAULT_TARGET) = 0.5 s; module docs).
+    pub fn poll_within(mut self, seconds: f64) -> Self {
+        self.pace = Pace::new(Duration::from_secs_f64(seconds.max(0.0)));
+        self
+    }
+
     /// Run `n` steps with `f(sim, n)` instead of `sim.run(n)` (e.g. to update a control
-    /// between sub-chunks). It must advance the simulation by exactly `n` steps.
+    /// between pieces). It must advance the simulation by exactly `n` steps.
     pub fn chunks_with(mut self, f: impl FnMut(&mut Simulation, u64) + 'a) -> Self {
         self.chunk = Some(Box::new(f));
         self
@@ -124,7 +154,8 @@ impl<'a> Stage<'a> {
         self
     }
 
-    /// Also stop ([`Ending::Interrupted`] with 0) when `f(steps)` says so before a chunk.
+    /// Also stop ([`Ending::Interrupted`] with 0) when `f(steps)` says so, asked where the
+    /// stop flag is (before a chunk and between its pieces).
     pub fn stop_when(mut self, f: impl Fn(u64) -> bool + 'a) -> Self {
         self.stop = Some(Box::new(f));
         self
@@ -152,8 +183,14 @@ impl<'a> Stage<'a> {
         StageEnd { ending, steps: self.done }
     }
 
+    /// Whether a stop was requested (the signal flag, then the caller's [`Stage::stop_when`]).
+    fn stop_asked(&self) -> Option<i32> {
+        crate::signals::stop_requested().or_else(|| self.stop.as_ref().is_some_and(|f| f(self.done)).then_some(0))
+    }
+
     /// Run up to the next check or the end of the stage. A stop request is looked at before
-    /// every chunk, so a stage stopped by a signal has done only whole chunks.
+    /// every chunk and between its pieces (module docs), so a stage stopped by a signal may
+    /// end between two checks.
     pub fn advance(&mut self, sim: &mut Simulation) -> Advance {
         if self.progress.is_none()
             && let Some(grains) = self.report
@@ -164,45 +201,65 @@ impl<'a> Stage<'a> {
             if self.done >= self.max_steps {
                 return Advance::Ended(self.end(Ending::MaxSteps));
             }
-            if let Some(sig) = crate::signals::stop_requested() {
+            if let Some(sig) = self.stop_asked() {
                 return Advance::Ended(self.end(Ending::Interrupted(sig)));
             }
-            if self.stop.as_ref().is_some_and(|f| f(self.done)) {
-                return Advance::Ended(self.end(Ending::Interrupted(0)));
+            let to_check = self.check_every - (self.offset + self.done) % self.check_every;
+            let mut left = to_check.min(self.max_steps - self.done);
+            while left > 0 {
+                let k = self.pace.next(left, self.piece);
+                let started = Instant::now();
+                match self.chunk.as_mut() {
+                    Some(f) => f(sim, k),
+                    None => sim.run(k),
+                }
+                self.pace.observe(k, started.elapsed());
+                (self.piece, self.done, left) = (k, self.done + k, left - k);
+                if left > 0
+                    && let Some(sig) = self.stop_asked()
+                {
+                    return Advance::Ended(self.end(Ending::Interrupted(sig)));
+                }
             }
-            let n = (self.check_every - self.done % self.check_every).min(self.max_steps - self.done);
-            match self.chunk.as_mut() {
-                Some(f) => f(sim, n),
-                None => sim.run(n),
-            }
-            self.done += n;
-            if self.done.is_multiple_of(self.check_every) {
+            if self.at_grid() {
                 return Advance::Check(self.done);
             }
         }
     }
 
+    fn at_grid(&self) -> bool {
+        (self.offset + self.done).is_multiple_of(self.check_every)
+    }
+
+    /// Whether the stage stands at one of its checks (not between two, where a stop can
+    /// leave it).
+    pub fn at_check(&self) -> bool {
+        self.at_grid() || self.done >= self.max_steps
+    }
+
     /// The failure checks of a check (every [`Stage::fail_when`], then the diagnostics), and
     /// the progress report with `status`; the stage's end if it failed.
     pub fn checked(&mut self, sim: &mut Simulation, status: &str) -> Option<StageEnd> {
-        let mut failure = None;
-        for f in &mut self.fail {
-            failure = f(sim);
-            if failure.is_some() {
-                break;
-            }
-        }
-        if failure.is_none() {
-            let d = sim.diagnostics();
-            failure = d.failed().then(|| format!("time-step failure recorded by the step: {d:?}"));
-        }
-        if let Some(what) = failure {
+        if let Some(what) = self.failure(sim) {
             return Some(self.end(Ending::Failed(what)));
         }
         if let Some(p) = self.progress.as_mut() {
             p.tick(self.done, status);
         }
         None
+    }
+
+    /// What the failure checks find now (every [`Stage::fail_when`], then the diagnostics),
+    /// without a progress report: a caller stopped between checks asks this before it
+    /// writes a checkpoint.
+    pub fn failure(&mut self, sim: &mut Simulation) -> Option<String> {
+        for f in &mut self.fail {
+            if let Some(what) = f(sim) {
+                return Some(what);
+            }
+        }
+        let d = sim.diagnostics();
+        d.failed().then(|| format!("time-step failure recorded by the step: {d:?}"))
     }
 
     /// Run the stage to its end: at every check, the failure checks, then `until(sim)`.

@@ -25,7 +25,7 @@ use super::measure::{MacroSample, ShearGeometry};
 use super::outcome::{RunEnding, StartState};
 use super::series::Row;
 use super::setup::{ShearCell, rebuild_shear_cell};
-use crate::checkpoint::{CheckpointError, load, save};
+use crate::checkpoint::{CheckpointError, Format, load, save};
 use crate::measure::{
     LayerRotation, MeasureEvery, MicroTensors, PolarDistributions, RotationDistribution, RotationReference,
     ShearStrain, TessellationNeighbours,
@@ -35,17 +35,17 @@ use crate::state::SimState;
 /// File name of the checkpoint in the output directory.
 pub const FILE_NAME: &str = "checkpoint.cbor";
 
-/// Kind line of the checkpoint file.
-pub const KIND: &str = "shear";
-
-/// Version of the shear checkpoint format.
-pub const VERSION: u32 = 1;
+/// The shear checkpoint's format: kind `shear`, version 1 since checkpoints began (fields
+/// added since carry defaults, so every file written since reads). A change that older
+/// files cannot decode into adds a migration here ([`crate::checkpoint`]).
+pub const FORMAT: Format = Format { kind: "shear", oldest: 1, migrations: &[] };
 
 /// Where the run is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Phase {
-    /// Settling before shear, after this many steps (a multiple of 100).
+    /// Settling before shear, after this many steps (a multiple of 100 unless a stop
+    /// request came between two checks).
     Settling {
         /// Settling steps done.
         steps: u64,
@@ -243,12 +243,12 @@ impl ShearCheckpoint {
 
     /// Write to `path` atomically.
     pub fn save(&self, path: &Path) -> Result<(), CheckpointError> {
-        save(path, KIND, VERSION, self)
+        save(path, &FORMAT, self)
     }
 
     /// Read from `path` (a directory means its [`FILE_NAME`]).
     pub fn load(path: &Path) -> Result<Self, CheckpointError> {
         let file = if path.is_dir() { path.join(FILE_NAME) } else { path.to_path_buf() };
-        load(&file, KIND, VERSION)
+        load(&file, &FORMAT)
     }
 }

@@ -226,6 +226,20 @@ impl ShearRun {
             .fail_when(move |sim| super::guard::check(sim, d, &config).map(|b| b.to_string()))
     }
 
+    /// A stop request ended `stage` at `at`: the record takes its steps. Stopped between two
+    /// checks, the failure checks run first, so a failed state is never checkpointed.
+    fn stopped(&mut self, stage: &mut Stage, at: Phase) -> RunEnding {
+        self.record.stage = at;
+        if !stage.at_check()
+            && let Some(what) = stage.failure(&mut self.cell.sim)
+        {
+            eprintln!("{what}");
+            self.failure = Some(what);
+            return RunEnding::Failed;
+        }
+        RunEnding::Interrupted
+    }
+
     /// Whether a check ended the stage in a failure (then reported and kept for the summary).
     fn failed(&mut self, stage: &mut Stage, status: &str) -> bool {
         match stage.checked(&mut self.cell.sim, status) {
@@ -280,7 +294,9 @@ impl ShearRun {
             match stage.advance(&mut self.cell.sim) {
                 Advance::Check(done) => steps = done,
                 Advance::Ended(end) => match end.ending {
-                    Ending::Interrupted(_) => return Ok(Some(RunEnding::Interrupted)),
+                    Ending::Interrupted(_) => {
+                        return Ok(Some(self.stopped(&mut stage, Phase::Settling { steps: end.steps })));
+                    }
                     _ => break,
                 },
             }
@@ -396,7 +412,10 @@ impl ShearRun {
             // rescales positions; a resumed run starts a new ledger).
             crate::measure::energy::restart(&mut self.cell.sim.world);
         }
-        let mut stage = self.stage("shear", every, total, steps, grains);
+        // Checks on the measurement grid (steps of the clock that complete a multiple of
+        // `every`): each sample is recorded in the step it was measured in.
+        let clock_at_start = self.cell.sim.clock().step - steps;
+        let mut stage = self.stage("shear", every, total, steps, grains).align(clock_at_start);
         let shear_start = Instant::now();
         let time_before = self.record.shear_time;
         loop {
@@ -410,15 +429,14 @@ impl ShearRun {
             match advanced {
                 Advance::Ended(end) => {
                     return Ok(match end.ending {
-                        Ending::Interrupted(_) => RunEnding::Interrupted,
+                        Ending::Interrupted(_) => self.stopped(&mut stage, Phase::Shearing { steps }),
                         _ => RunEnding::Completed,
                     });
                 }
                 Advance::Check(_) => {}
             }
-            // The check grid (steps of the stage) and the measurements (every `every`
-            // steps of the clock) are offset by the settle; the first check after extending a
-            // completed run can come before any measurement of this session: no new sample.
+            // Every check follows a measurement; a check that finds no new row (none can, on
+            // the aligned grid) records nothing rather than a row twice.
             let Some(s) = self.sample()? else { continue };
             if self.failed(&mut stage, &format!("γ {:.4}  F_s/F_n {:.3}", s.strain, s.friction)) {
                 return Ok(RunEnding::Failed);

@@ -120,6 +120,9 @@ fn substitute(table: &mut toml::Table) -> Result<(), String> {
     Ok(())
 }
 
+/// The most runs one study file may expand to.
+pub const MAX_RUNS: usize = 100_000;
+
 impl Study {
     /// Read and expand the study file at `path`.
     pub fn read(path: &Path) -> Result<Study, String> {
@@ -191,6 +194,11 @@ impl Study {
             }
             Some(_) => return Err("rows: must be a list of tables ([[rows]])".into()),
         };
+        let per_row = axes.iter().try_fold(1usize, |n, (_, v)| n.checked_mul(v.len()).filter(|n| *n <= MAX_RUNS));
+        let count = per_row.and_then(|n| n.checked_mul(rows.len().max(1))).filter(|n| *n <= MAX_RUNS);
+        if count.is_none() {
+            return Err(format!("the axes and rows make more than {MAX_RUNS} runs; split the study"));
+        }
         let has_rows = !rows.is_empty();
         let row_list: Vec<Option<(usize, toml::Table)>> =
             if has_rows { rows.into_iter().enumerate().map(Some).collect() } else { vec![None] };
