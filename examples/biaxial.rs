@@ -13,10 +13,13 @@ use polydem::sample::Packing;
 /// Consolidate `packing` at `p` (N/m), then compress at axial strain rate `rate` (s⁻¹) to axial
 /// strain `end`, writing the series to `csv` every 200 steps; how the two stages ended.
 pub fn biaxial(packing: &Packing, csv: &str, p: f64, rate: f64, end: f64) -> Result<(StageEnd, StageEnd), BuildError> {
+    // ANCHOR: grains
     let mut b = SimulationBuilder::new(SimParams::default());
     spawn_packing(&mut b, packing);
+    // ANCHOR_END: grains
     let (size, d, n) =
         (DVec2::new(packing.domain.width, packing.domain.height), packing.mean_diameter, packing.grains.len());
+    // ANCHOR: walls
     let servo = Drive::Stress { sigma: p, relax_speed: 5.0 };
     let walls = WallBox::around(DVec2::ZERO, size)
         .thickness(0.5 * d)
@@ -25,6 +28,8 @@ pub fn biaxial(packing: &Packing, csv: &str, p: f64, rate: f64, end: f64) -> Res
         .sides(servo)
         .ends(servo)
         .spawn(&mut b);
+    // ANCHOR_END: walls
+    // ANCHOR: series
     b.add_plugin(BoxStressPlugin { every: 200 });
     let m = |w: &World| *w.resource::<BoxMeasure>();
     let series = Series::new()
@@ -36,6 +41,8 @@ pub fn biaxial(packing: &Packing, csv: &str, p: f64, rate: f64, end: f64) -> Res
         .column("p_sides", "N/m", move |w| 0.5 * (m(w).state.pressures[0] + m(w).state.pressures[1]))
         .column("p_ends", "N/m", move |w| 0.5 * (m(w).state.pressures[2] + m(w).state.pressures[3]));
     b.add_plugin(SeriesPlugin::csv(csv, 200, series));
+    // ANCHOR_END: series
+    // ANCHOR: stages
     let mut sim = b.build()?;
     let at_rest = move |s: &mut Simulation| {
         walls.state(&s.world).worst_relative_error(p) < 0.01 && s.kinetic_energy() < 1e-6 * n as f64 * p * d * d
@@ -45,6 +52,7 @@ pub fn biaxial(packing: &Packing, csv: &str, p: f64, rate: f64, end: f64) -> Res
     walls.drive(&mut sim.world, WallPair::Ends, Drive::Velocity(0.5 * rate * height));
     let compressed = |s: &mut Simulation| s.world.resource::<BoxMeasure>().strain_y() >= end;
     Ok((consolidated, Stage::new("compress").check_every(200).progress(true, n).run(&mut sim, compressed)))
+    // ANCHOR_END: stages
 }
 
 #[allow(dead_code)]

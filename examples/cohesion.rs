@@ -16,6 +16,7 @@
 
 use polydem::prelude::*;
 
+// ANCHOR: hook
 /// Cohesion per unit contact-line length, N/m.
 struct Cohesion(f64);
 
@@ -25,6 +26,7 @@ impl PairHook for Cohesion {
         contact.normal -= self.0 * contact.geometry.chord_length;
     }
 }
+// ANCHOR_END: hook
 
 /// Outcome of one collision.
 struct Outcome {
@@ -46,7 +48,9 @@ fn collide(cohesion_per_length: Option<f64>, horizon: f64) -> Outcome {
     let left = b.spawn_grain(square().translated(DVec2::new(-0.501 * s, 0.0)).with_velocity(DVec2::new(v0, 0.0)));
     let right = b.spawn_grain(square().translated(DVec2::new(0.501 * s, 0.0)).with_velocity(DVec2::new(-v0, 0.0)));
     if let Some(c) = cohesion_per_length {
+        // ANCHOR: add
         b.add_pair_hook(Cohesion(c)); // ← the one line
+        // ANCHOR_END: add
     }
     let mut sim = b.build().expect("schedule builds");
     let dt = sim.clock().dt;

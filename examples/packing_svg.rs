@@ -2,7 +2,7 @@
 //! `polydem::sample::svg`).
 //!
 //! ```sh
-//! cargo run --release --example packing_svg -- docs/packing.svg iso.json "isotropic" v.json "λ = 2.3, V"
+//! cargo run --release --example packing_svg -- docs/book/src/images/packing.svg iso.json "isotropic" v.json "λ = 2.3, V"
 //! ```
 //!
 //! Arguments: the output file, then pairs of packing file and panel title.

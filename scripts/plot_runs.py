@@ -7,7 +7,7 @@ Usage (one command regenerates every figure; docs/figures/README.md has the exac
   python3 scripts/plot_runs.py OUT LABEL=RUN_DIR [LABEL=RUN_DIR ...] [--smooth N] [--format svg|png|pdf]
                                [--window LO HI] [--smooth-strain DG] [--figures macro,...,table]
 
-Reads the output directories of `polydem shear` (columns in the README's output section):
+Reads the output directories of `polydem shear` (columns: docs/book/src/reference/columns.md):
 series.csv, summary.json, config.toml, profile.csv, rotation_pdf.csv, polar_branch.csv,
 polar_orientation.csv, packing_end.json. A file or column a run lacks (an older run, or a
 run still going, which has only series.csv and layers.csv) is skipped with a printed note;

@@ -17,7 +17,7 @@ cd "$(dirname "$0")/.."
 
 RERUN_VERSION=0.36.3
 RRD="${1:-}"
-PNG="${2:-docs/shear_rerun.png}"
+PNG="${2:-docs/book/src/images/shear_rerun.png}"
 PACKING="${PACKING-data/packing-iso-1500-s1.json}"
 STRAIN="${STRAIN:-0.05}"
 VELOCITY="${VELOCITY:-0.4}"

@@ -6,6 +6,7 @@ mod oracle;
 
 mod bad_input;
 mod biaxial;
+mod book;
 mod checkpoint;
 mod checkpoint_versions;
 mod cli;

@@ -157,7 +157,7 @@ fn stress_from_contacts_file(path: &std::path::Path, area: f64) -> ([f64; 4], us
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(header, polydem::record::contacts::CONTACT_COLUMNS);
+    assert_eq!(header.join(","), polydem::record::contacts::contact_header());
     let (mut s, mut n) = ([0.0; 4], 0);
     for line in lines {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();

@@ -18,6 +18,7 @@ impl NormalLaw for AreaNormal {
     }
 }
 
+// ANCHOR: linear_depth
 /// Linear spring on the penetration depth: `f_n = k_n h`, where `h` is the extent of the
 /// overlap polygon along the normal (the depth a sphere-like code would use).
 #[derive(Clone, Copy, Debug, Default)]
@@ -35,3 +36,4 @@ impl NormalLaw for LinearDepthNormal {
         "linear_depth"
     }
 }
+// ANCHOR_END: linear_depth

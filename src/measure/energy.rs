@@ -152,19 +152,20 @@ impl Plugin for EnergyPlugin {
     }
 }
 
-/// The columns of `energy.csv` after `step`, `time` and `strain` (J per metre of depth).
-pub const ENERGY_COLUMNS: [&str; 11] = [
-    "wall_work",
-    "kinetic",
-    "elastic_normal",
-    "elastic_tangential",
-    "normal_dashpot",
-    "tangential_dashpot",
-    "sliding",
-    "background",
-    "contact_work",
-    "residual",
-    "contact_residual",
+/// The columns of `energy.csv` after `step`, `time` and `strain`, with their meaning (every
+/// one in J per metre of depth; the module docs define each term).
+pub const ENERGY_COLUMNS: [(&str, &str); 11] = [
+    ("wall_work", "J/m, work of the walls on the grains since the first measurement"),
+    ("kinetic", "J/m, kinetic energy of the free grains"),
+    ("elastic_normal", "J/m, Σ ½ k_n δ h over the contacts"),
+    ("elastic_tangential", "J/m, Σ ½ k_t ξ² over the contacts"),
+    ("normal_dashpot", "J/m, dissipated by the normal dashpots"),
+    ("tangential_dashpot", "J/m, dissipated by the tangential dashpots of sticking contacts"),
+    ("sliding", "J/m, dissipated by Coulomb sliding"),
+    ("background", "J/m, dissipated by the background damping"),
+    ("contact_work", "J/m, work of all contact forces on the relative motion"),
+    ("residual", "J/m, W_walls − ΔE_kin − ΔE_el − D"),
+    ("contact_residual", "J/m, −W_contacts − ΔE_el − D_contacts"),
 ];
 
 impl EnergyLedger {

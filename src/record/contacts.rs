@@ -32,24 +32,29 @@ use std::path::Path;
 use crate::components::{Contact, ContactForce, ContactGeometry, ContactPair, WallMember};
 use crate::measure::stress::GrainCentres;
 
-/// The header of a contacts file.
-pub const CONTACT_COLUMNS: [&str; 15] = [
-    "id_i",
-    "id_j",
-    "wall_i",
-    "wall_j",
-    "x_i",
-    "y_i",
-    "x_j",
-    "y_j",
-    "point_x",
-    "point_y",
-    "normal_x",
-    "normal_y",
-    "force_normal",
-    "force_tangential",
-    "sliding",
+/// The columns of a contacts file with their units and meaning (module docs).
+pub const CONTACT_COLUMNS: [(&str, &str); 15] = [
+    ("id_i", "the smaller grain id"),
+    ("id_j", "the other grain id"),
+    ("wall_i", "1 when grain i belongs to a wall, else 0"),
+    ("wall_j", "1 when grain j belongs to a wall, else 0"),
+    ("x_i", "m, centroid of i (wrapped into the periodic cell)"),
+    ("y_i", "m, centroid of i"),
+    ("x_j", "m, centroid of the image of j next to i (x_j − x_i is the branch vector)"),
+    ("y_j", "m, centroid of the image of j next to i"),
+    ("point_x", "m, point of application (overlap centroid), in i's image frame"),
+    ("point_y", "m, point of application"),
+    ("normal_x", "unit normal from i into j"),
+    ("normal_y", "unit normal from i into j"),
+    ("force_normal", "N, normal force (positive: repulsive)"),
+    ("force_tangential", "N, tangential force along t = (n_y, −n_x)"),
+    ("sliding", "1 when the tangential force is at the Coulomb limit"),
 ];
+
+/// The header line of a contacts file (the names of [`CONTACT_COLUMNS`]).
+pub fn contact_header() -> String {
+    CONTACT_COLUMNS.map(|(name, _)| name).join(",")
+}
 
 /// One contact of the network (see the module documentation for the meaning of each field).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -112,7 +117,7 @@ pub fn contact_rows(world: &World) -> Vec<ContactRow> {
 pub fn write_contacts(world: &World, path: &Path) -> std::io::Result<usize> {
     let rows = contact_rows(world);
     let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(out, "{}", CONTACT_COLUMNS.join(","))?;
+    writeln!(out, "{}", contact_header())?;
     for r in &rows {
         let reals = [
             r.centre_i.x,

@@ -78,6 +78,25 @@ pub fn measure_layers(
     out.y = (0..layers.n).map(|k| yb + (k as f64 + 0.5) * dy).collect();
 }
 
+/// The columns of `layers.csv` with their units (one row per sample and layer).
+pub const LAYER_COLUMNS: [(&str, &str); 15] = [
+    ("step", "steps completed at the sample"),
+    ("strain", "γ of the sample"),
+    ("layer", "layer index, 0 at the bottom"),
+    ("y_rel", "relative height of the layer centre, 0 to 1 between the wall layers' centroid lines"),
+    ("y", "m, layer centre"),
+    ("grains", "free grains whose centroid is in the layer"),
+    ("v_x", "m/s, mean x velocity"),
+    ("temperature", "m²/s², granular temperature ½⟨|v − v̄|²⟩"),
+    ("spin", "rad/s, mean angular velocity"),
+    ("void_ratio", "void ratio of the layer's strip"),
+    ("coordination", "mean contacts per grain of the layer"),
+    ("theta_fabric", "degrees, major direction of the layer's mean fabric"),
+    ("fabric_anisotropy", "(F_1 − F_2)/(F_1 + F_2) of the layer's mean fabric"),
+    ("theta_orientation", "degrees, major (long-axis) direction of the mean orientation tensor"),
+    ("orientation_anisotropy", "(J_1 − J_2)/(J_1 + J_2) of the mean orientation tensor"),
+];
+
 /// Writes `layers.csv` (module docs).
 pub struct LayersWriter {
     out: std::io::BufWriter<std::fs::File>,
@@ -87,11 +106,7 @@ impl LayersWriter {
     /// Create the file with its header.
     pub fn create(path: &std::path::Path) -> std::io::Result<Self> {
         let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-        writeln!(
-            out,
-            "step,strain,layer,y_rel,y,grains,v_x,temperature,spin,void_ratio,coordination,\
-             theta_fabric,fabric_anisotropy,theta_orientation,orientation_anisotropy"
-        )?;
+        writeln!(out, "{}", LAYER_COLUMNS.map(|(name, _)| name).join(","))?;
         Ok(Self { out })
     }
 

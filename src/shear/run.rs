@@ -383,7 +383,7 @@ impl ShearRun {
         if self.config.energy {
             let path = self.out.join("energy.csv");
             let mut columns = columns()[..3].to_vec();
-            columns.extend(ENERGY_COLUMNS.iter().map(|c| Column::new(c, "J per metre of depth", ColumnKind::Value)));
+            columns.extend(ENERGY_COLUMNS.iter().map(|(c, unit)| Column::new(c, unit, ColumnKind::Value)));
             self.energy = Some(io(&path, CsvWriter::create(&path, &columns))?);
         }
         if self.config.track > 0 {

@@ -18,8 +18,16 @@ use bevy_ecs::prelude::*;
 use crate::measure::grain_orientation_deg;
 use crate::prelude::*;
 
-/// The header of `tracks.csv`.
-pub const TRACK_COLUMNS: &str = "step,strain,id,x,y,angle,long_axis";
+/// The columns of `tracks.csv` with their units.
+pub const TRACK_COLUMNS: [(&str, &str); 7] = [
+    ("step", "steps completed at the sample"),
+    ("strain", "γ of the sample"),
+    ("id", "grain id"),
+    ("x", "m, centroid (wrapped into the periodic cell)"),
+    ("y", "m, centroid"),
+    ("angle", "rad, accumulated rotation since the packing (unbounded)"),
+    ("long_axis", "degrees in [0, 180), long-axis direction"),
+];
 
 /// The open `tracks.csv` and the ids it follows.
 pub struct Tracks {
@@ -47,7 +55,7 @@ impl Tracks {
             }
         }
         let mut out = BufWriter::new(File::create(path)?);
-        writeln!(out, "{TRACK_COLUMNS}")?;
+        writeln!(out, "{}", TRACK_COLUMNS.map(|(name, _)| name).join(","))?;
         for line in kept {
             writeln!(out, "{line}")?;
         }

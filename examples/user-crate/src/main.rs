@@ -13,6 +13,7 @@ struct Drag(f64);
 #[derive(Component)]
 struct Followed;
 
+// ANCHOR: drag
 /// `−ν m v` on every free grain, every step.
 fn drag(k: Res<Drag>, mut engine: ResMut<Engine>) {
     for mut g in engine.grains_mut().filter(|g| g.is_free()) {
@@ -20,6 +21,7 @@ fn drag(k: Res<Drag>, mut engine: ResMut<Engine>) {
         g.add_force(f);
     }
 }
+// ANCHOR_END: drag
 
 fn main() {
     let nu = 1000.0;
@@ -28,7 +30,9 @@ fn main() {
     let g = b.spawn_grain(hexagon);
     b.world.entity_mut(g).insert(Followed);
     b.world.insert_resource(Drag(nu));
+    // ANCHOR: add
     b.add_systems(drag.in_set(ForceSystems::Body));
+    // ANCHOR_END: add
     let mut sim = b.build().expect("builds");
     sim.run(2000);
     let mut q = sim.world.query_filtered::<&Velocity, With<Followed>>();
