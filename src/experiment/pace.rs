@@ -1,7 +1,7 @@
 //! Pacing: how many steps a stage runs between two looks at the stop flag, so that a signal
 //! is answered within a bounded wall time however far apart the checks are.
 //!
-//! A chunk of steps up to the next check is run in pieces of about [`Pace::target`] seconds
+//! A chunk of steps up to the next check is run in pieces of about [`DEFAULT_TARGET`] seconds
 //! of wall time each, sized from the measured time per step of the pieces before. The
 //! pieces change nothing in the results: a run of `a + b` steps and a run of `a` then `b`
 //! steps give the same state bit for bit (the engine keeps its caches across `run` calls;
@@ -25,11 +25,6 @@ impl Pace {
     /// Pieces of about `target` seconds (at least 1 ms).
     pub fn new(target: Duration) -> Self {
         Self { target: target.as_secs_f64().max(1e-3), per_step: None }
-    }
-
-    /// Aimed wall time of one piece, s.
-    pub fn target(&self) -> f64 {
-        self.target
     }
 
     /// Steps of the next piece when `left` steps remain to the check (at least 1 when

@@ -27,7 +27,7 @@
 use super::pace::Pace;
 use super::progress::Progress;
 use crate::prelude::*;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// How a stage ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -131,13 +131,6 @@ impl<'a> Stage<'a> {
     /// Report progress on stderr ([`Progress`]) for a system of `grains` grains.
     pub fn progress(mut self, enabled: bool, grains: usize) -> Self {
         self.report = enabled.then_some(grains);
-        self
-    }
-
-    /// Look at the stop flag at least every `seconds` of wall time between checks (default
-    /// [`DEFAULT_TARGET`](super::pace::DEFAULT_TARGET) = 0.5 s; module docs).
-    pub fn poll_within(mut self, seconds: f64) -> Self {
-        self.pace = Pace::new(Duration::from_secs_f64(seconds.max(0.0)));
         self
     }
 

@@ -233,11 +233,16 @@ impl ShearRun {
         if !stage.at_check()
             && let Some(what) = stage.failure(&mut self.cell.sim)
         {
-            eprintln!("{what}");
-            self.failure = Some(what);
+            self.report_failure(what);
             return RunEnding::Failed;
         }
         RunEnding::Interrupted
+    }
+
+    /// A failure found: reported on stderr and kept for the summary.
+    fn report_failure(&mut self, what: String) {
+        eprintln!("{what}");
+        self.failure = Some(what);
     }
 
     /// Whether a check ended the stage in a failure (then reported and kept for the summary).
@@ -245,8 +250,7 @@ impl ShearRun {
         match stage.checked(&mut self.cell.sim, status) {
             Some(end) => {
                 if let Ending::Failed(what) = end.ending {
-                    eprintln!("{what}");
-                    self.failure = Some(what);
+                    self.report_failure(what);
                 }
                 true
             }

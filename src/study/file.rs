@@ -194,9 +194,8 @@ impl Study {
             }
             Some(_) => return Err("rows: must be a list of tables ([[rows]])".into()),
         };
-        let per_row = axes.iter().try_fold(1usize, |n, (_, v)| n.checked_mul(v.len()).filter(|n| *n <= MAX_RUNS));
-        let count = per_row.and_then(|n| n.checked_mul(rows.len().max(1))).filter(|n| *n <= MAX_RUNS);
-        if count.is_none() {
+        let mut factors = axes.iter().map(|(_, v)| v.len()).chain([rows.len().max(1)]);
+        if factors.try_fold(1usize, |n, k| n.checked_mul(k).filter(|n| *n <= MAX_RUNS)).is_none() {
             return Err(format!("the axes and rows make more than {MAX_RUNS} runs; split the study"));
         }
         let has_rows = !rows.is_empty();
