@@ -5,9 +5,9 @@
 
 use std::path::Path;
 
-/// A Markdown table of `(name, unit or meaning)` rows.
-fn table(rows: &[(&str, &str)]) -> String {
-    let mut t = String::from("| column | unit and meaning |\n|---|---|\n");
+/// A Markdown table of `(name, unit or meaning)` rows; `what` heads the first column.
+fn table(what: &str, rows: &[(&str, &str)]) -> String {
+    let mut t = format!("| {what} | unit and meaning |\n|---|---|\n");
     for (name, unit) in rows {
         t.push_str(&format!("| `{name}` | {} |\n", unit.replace('|', "\\|")));
     }
@@ -28,8 +28,9 @@ fn page() -> String {
          <!-- Generated from the code's column tables by tests/book.rs; do not edit by hand:\n     \
          POLYDEM_WRITE_BOOK=1 cargo test --release book -->\n\n\
          The columns of the CSV files a shear run writes, in order, with their units (SI; angles\n\
-         in degrees in [0, 180) unless given in rad). Each table is the one the file's writer\n\
-         takes its header from. Definitions: [Input checks and outputs](../outputs.md).\n",
+         in degrees in [0, 180) unless given in rad), and the keys of its `summary.json`. Each\n\
+         table is the one the file's writer takes its header from (for `summary.json`, the one a\n\
+         test holds a written summary to). Definitions: [Input checks and outputs](../outputs.md).\n",
     );
     for (file, about, rows) in [
         ("series.csv", "one row per sample (`src/shear/series.rs`, `COLUMNS`)", COLUMNS.to_vec()),
@@ -46,8 +47,17 @@ fn page() -> String {
             CONTACT_COLUMNS.to_vec(),
         ),
     ] {
-        p.push_str(&format!("\n## `{}`\n\n{}.\n\n{}", file.replace(", ", "`, `"), capitalise(about), table(&rows)));
+        p.push_str(&format!(
+            "\n## `{}`\n\n{}.\n\n{}",
+            file.replace(", ", "`, `"),
+            capitalise(about),
+            table("column", &rows)
+        ));
     }
+    p.push_str(&format!(
+        "\n## `summary.json`\n\nOne object per run (`src/shear/outcome.rs`, `SUMMARY_KEYS`), nested keys joined by `.`.\n\n{}",
+        table("key", polydem::shear::outcome::SUMMARY_KEYS)
+    ));
     p
 }
 

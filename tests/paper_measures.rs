@@ -200,3 +200,38 @@ fn profile_layers_follow_the_walls_and_keep_every_free_grain() {
     assert!(v["shear_band_signed"]["width"].as_f64().is_some(), "signed band width in summary.json");
     assert!(v["start"]["stress_ratio"].as_f64().is_some() && v["start"]["coordination"].as_f64().is_some());
 }
+
+/// The key paths of a `summary.json` value, nested keys joined by `.`; the objects of
+/// `steady_state` are `steady_state.<column>` (each column checked to be one of `series.csv`).
+fn key_paths(v: &serde_json::Value, prefix: &str, out: &mut std::collections::BTreeSet<String>) {
+    let Some(map) = v.as_object() else { return };
+    for (k, child) in map {
+        let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        if path == "steady_state" {
+            out.insert(path);
+            for column in child.as_object().expect("steady_state is an object").keys() {
+                assert!(polydem::shear::series::COLUMNS.iter().any(|c| c.0 == column), "steady_state.{column}");
+            }
+            out.insert("steady_state.<column>".into());
+            continue;
+        }
+        out.insert(path.clone());
+        key_paths(child, &path, out);
+    }
+}
+
+#[test]
+fn summary_json_has_exactly_the_keys_of_its_reference_table() {
+    let (_, dir, _) = run();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert!(
+        v["shear_band"].is_object() && v["shear_band_signed"].is_object(),
+        "the run has a completed increment (bands)"
+    );
+    let mut have = std::collections::BTreeSet::new();
+    key_paths(&v, "", &mut have);
+    let table: std::collections::BTreeSet<String> =
+        polydem::shear::outcome::SUMMARY_KEYS.iter().map(|k| k.0.to_string()).collect();
+    assert_eq!(have, table, "summary.json against SUMMARY_KEYS");
+}

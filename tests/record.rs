@@ -56,7 +56,7 @@ fn recorded_run() -> &'static (RunOutcome, PathBuf) {
 /// What a recording holds: the recording store's chunks and what the blueprint store sent.
 struct Decoded {
     chunks: Vec<Chunk>,
-    blueprint_chunks: usize,
+    blueprint: Vec<Chunk>,
     activated: bool,
     manifests: usize,
 }
@@ -64,7 +64,7 @@ struct Decoded {
 fn decode(path: &Path) -> Decoded {
     let file = std::io::BufReader::new(std::fs::File::open(path).expect("rrd exists"));
     let mut it = re_log_encoding::DecoderApp::decode_lazy(file);
-    let mut d = Decoded { chunks: Vec::new(), blueprint_chunks: 0, activated: false, manifests: 0 };
+    let mut d = Decoded { chunks: Vec::new(), blueprint: Vec::new(), activated: false, manifests: 0 };
     for msg in &mut it {
         match msg.expect("decodes") {
             LogMsg::ArrowMsg(store, arrow) => {
@@ -72,7 +72,7 @@ fn decode(path: &Path) -> Decoded {
                 if store.is_recording() {
                     d.chunks.push(chunk);
                 } else {
-                    d.blueprint_chunks += 1;
+                    d.blueprint.push(chunk);
                 }
             }
             LogMsg::BlueprintActivationCommand(_) => d.activated = true,
@@ -142,9 +142,40 @@ fn recording_has_the_documented_entity_paths_timelines_blueprint_and_footer() {
         let sim = &c.timelines()[&TimelineName::from("sim_time")];
         assert_eq!(sim.timeline().typ(), rerun::time::TimeType::DurationNs);
     }
-    assert!(d.blueprint_chunks > 0 && d.activated, "the blueprint is in the file and activated");
+    assert!(!d.blueprint.is_empty() && d.activated, "the blueprint is in the file and activated");
     assert!(d.manifests > 0, "the file ends with its footer");
     assert_eq!(o.recording[0].frames as usize, d.strips("cell/grains").len());
+}
+
+#[test]
+fn every_time_series_view_of_the_blueprint_opens_on_the_whole_run() {
+    use rerun::external::re_sdk_types::blueprint::archetypes::{TimeAxis, ViewBlueprint};
+    use rerun::external::re_sdk_types::blueprint::components::{TimeRange, ViewClass};
+    let (_, dir) = recorded_run();
+    let d = decode(&dir.join("run.rrd"));
+    let mut plots = BTreeSet::new();
+    let mut ranges = BTreeMap::new();
+    for c in &d.blueprint {
+        let path = c.entity_path().to_string();
+        for class in c.iter_component::<ViewClass>(ViewBlueprint::descriptor_class_identifier().component) {
+            if class.iter().any(|k| k.0.as_str() == "TimeSeries") {
+                plots.insert(path.clone());
+            }
+        }
+        for r in c.iter_component::<TimeRange>(TimeAxis::descriptor_view_range().component) {
+            ranges.insert(path.trim_end_matches("/TimeAxis").to_string(), r.to_vec());
+        }
+    }
+    // One plot per group of series (the second component of their entity path).
+    let groups: BTreeSet<String> = series_lines().iter().map(|l| l.path.split('/').take(2).collect()).collect();
+    assert_eq!(plots.len(), groups.len(), "{plots:?}");
+    // The viewer's own default for a sequence timeline longer than 2000 steps is the 2000
+    // steps around the cursor; each plot's time axis is set to the whole timeline instead.
+    for p in &plots {
+        assert_eq!(ranges.get(p).map(|r| r.len()), Some(1), "{p} has one view range");
+        let whole = rerun::external::re_sdk_types::datatypes::TimeRange::EVERYTHING;
+        assert!(ranges[p][0].0 == whole, "{p}: {:?}", ranges[p]);
+    }
 }
 
 #[test]
@@ -236,50 +267,104 @@ fn force_chain_segments_are_the_contacts_above_the_mean_with_radius_proportional
     assert!(factors.iter().all(|k| (k / f0 - 1.0).abs() < 1e-5), "radius/force varies: {factors:?}");
 }
 
-/// The text of `<DataArray … Name="name" …>` in a VTK XML file, as numbers.
-fn vtk_array(xml: &str, name: &str) -> Vec<f64> {
-    let tag = format!("Name=\"{name}\"");
-    let at = xml.find(&tag).unwrap_or_else(|| panic!("{name} missing"));
-    let body = &xml[at + xml[at..].find('>').unwrap() + 1..];
-    let body = &body[..body.find("</DataArray>").unwrap()];
-    body.split_whitespace().map(|x| x.parse().unwrap()).collect()
+/// The collection at `pvd` as VTK's own reader decodes it (`scripts/vtk_read.py`, which
+/// installs VTK's Python package when it is missing).
+fn vtk_read(pvd: &Path) -> serde_json::Value {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/vtk_read.py");
+    let out = std::process::Command::new("python3").arg(script).arg(pvd).output().expect("python3 runs");
+    assert!(out.status.success(), "vtk_read.py failed: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("vtk_read.py prints JSON")
 }
 
-fn vtk_attr(xml: &str, attr: &str) -> usize {
-    let tag = format!("{attr}=\"");
-    let at = xml.find(&tag).unwrap() + tag.len();
-    xml[at..at + xml[at..].find('"').unwrap()].parse().unwrap()
+/// A cell-data array of a file read by [`vtk_read`]: its VTK type and values.
+fn cell_array<'a>(file: &'a serde_json::Value, name: &str, comps: u64) -> (&'a str, Vec<f64>) {
+    let a = &file["cell_data"][name];
+    assert_eq!(a["components"].as_u64(), Some(comps), "{name}");
+    let values = a["values"].as_array().unwrap_or_else(|| panic!("{name} missing")).iter();
+    (a["type"].as_str().unwrap(), values.map(|v| v.as_f64().unwrap()).collect())
+}
+
+/// The cells of a file read by [`vtk_read`] as lists of points in the recording's display
+/// coordinates (`[x as f32, −y as f32]`, as bits), each list sorted, the lists sorted.
+fn display_cells(file: &serde_json::Value, kind: &str) -> Vec<Vec<[u32; 2]>> {
+    let points = file["points"].as_array().unwrap();
+    let mut cells: Vec<Vec<[u32; 2]>> = file[kind]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|cell| {
+            let mut c: Vec<[u32; 2]> = cell
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|k| {
+                    let p = &points[k.as_u64().unwrap() as usize];
+                    assert_eq!(p[2].as_f64(), Some(0.0), "z = 0");
+                    [(p[0].as_f64().unwrap() as f32).to_bits(), (-p[1].as_f64().unwrap() as f32).to_bits()]
+                })
+                .collect();
+            c.sort();
+            c
+        })
+        .collect();
+    cells.sort();
+    cells
+}
+
+/// Strips of the recording in the same form (a closed outline without its repeated point).
+fn display_strips<'a>(strips: impl Iterator<Item = &'a LineStrip2D>, closed: bool) -> Vec<Vec<[u32; 2]>> {
+    let mut cells: Vec<Vec<[u32; 2]>> = strips
+        .map(|s| {
+            let n = s.0.len() - usize::from(closed);
+            let mut c: Vec<[u32; 2]> = s.0[..n].iter().map(|p| [p.0[0].to_bits(), p.0[1].to_bits()]).collect();
+            c.sort();
+            c
+        })
+        .collect();
+    cells.sort();
+    cells
 }
 
 #[test]
-fn vtk_collection_and_polydata_parse_back_with_one_polygon_per_grain_and_one_line_per_contact() {
+fn vtk_files_read_by_vtk_itself_hold_the_grains_and_contacts_the_recording_draws() {
     let (o, dir) = recorded_run();
-    let vtk = dir.join("vtk");
-    let pvd = std::fs::read_to_string(vtk.join(COLLECTION)).unwrap();
-    let files: Vec<&str> = pvd.split("file=\"").skip(1).map(|s| &s[..s.find('"').unwrap()]).collect();
-    let frames = o.recording[1].frames as usize;
-    assert_eq!(files.len(), 2 * frames);
+    let read = vtk_read(&dir.join("vtk").join(COLLECTION));
+    let files = read["files"].as_array().unwrap();
+    assert_eq!(files.len(), 2 * o.recording[1].frames as usize);
+    assert!(files.len() >= 2 * 10, "at least ten frames: {}", files.len());
     let d = decode(&dir.join("run.rrd"));
-    let forces = d.strips("cell/forces");
+    let (outlines, walls, forces) = (d.strips("cell/grains"), d.strips("cell/walls"), d.strips("cell/forces"));
     for pair in files.chunks(2) {
-        let grains = std::fs::read_to_string(vtk.join(pair[0])).unwrap();
-        assert_eq!(vtk_attr(&grains, "NumberOfPolys"), o.grains);
-        let points = vtk_attr(&grains, "NumberOfPoints");
-        assert_eq!(vtk_array(&grains, "points").len(), 3 * points);
-        let offsets = vtk_array(&grains, "offsets");
-        assert_eq!((offsets.len(), *offsets.last().unwrap() as usize), (o.grains, points));
-        let ids: BTreeSet<u64> = vtk_array(&grains, "id").iter().map(|x| *x as u64).collect();
-        assert_eq!(ids, (0..o.grains as u64).collect());
-        assert_eq!(vtk_array(&grains, "velocity").len(), 3 * o.grains);
-        assert_eq!(vtk_array(&grains, "rotation").len(), o.grains);
-        let contacts = std::fs::read_to_string(vtk.join(pair[1])).unwrap();
-        let lines = vtk_attr(&contacts, "NumberOfLines");
-        assert_eq!(vtk_array(&contacts, "f_n").len(), lines);
-        assert_eq!(vtk_array(&contacts, "f_t").len(), lines);
-        assert_eq!(vtk_array(&contacts, "connectivity").len(), 2 * lines);
-        // The same frame in the recording draws every contact (default filter: all).
-        let step: i64 = pair[1].trim_start_matches("contacts_").trim_end_matches(".vtp").parse().unwrap();
-        assert_eq!(forces[&step].len(), lines, "step {step}");
+        let (grains, contacts) = (&pair[0], &pair[1]);
+        assert_eq!((grains["part"].as_u64(), contacts["part"].as_u64()), (Some(0), Some(1)));
+        assert_eq!(grains["timestep"], contacts["timestep"]);
+        let name = contacts["file"].as_str().unwrap();
+        let step: i64 = name.trim_start_matches("contacts_").trim_end_matches(".vtp").parse().unwrap();
+        // One polygon per grain, ids 0..n, the documented types.
+        assert_eq!(grains["polys"].as_array().unwrap().len(), o.grains);
+        let (ty, ids) = cell_array(grains, "id", 1);
+        assert_eq!(ty, "int");
+        assert_eq!(ids.iter().map(|x| *x as u64).collect::<BTreeSet<_>>(), (0..o.grains as u64).collect());
+        for (name, comps) in [("velocity", 3), ("angular_velocity", 1), ("rotation", 1)] {
+            let (ty, v) = cell_array(grains, name, comps);
+            assert_eq!((ty, v.len()), ("float", comps as usize * o.grains), "{name}");
+        }
+        let (ty, wall) = cell_array(grains, "wall", 1);
+        assert_eq!(ty, "unsigned char");
+        let wall_grains = wall.iter().filter(|w| **w == 1.0).count();
+        // The polygons are the recording's outlines of this frame (free grains and walls),
+        // vertex for vertex, bit for bit (both are the state rounded to f32).
+        let drawn = display_strips(outlines[&step].iter().chain(&walls[&step]), true);
+        assert_eq!(walls[&step].len(), wall_grains);
+        assert_eq!(display_cells(grains, "polys"), drawn, "outlines at step {step}");
+        // One line per contact: the recording's force chains (filter: all), end for end.
+        let lines = contacts["lines"].as_array().unwrap().len();
+        assert_eq!(lines, forces[&step].len(), "step {step}");
+        assert_eq!(display_cells(contacts, "lines"), display_strips(forces[&step].iter(), false));
+        for name in ["f_n", "f_t"] {
+            let (ty, v) = cell_array(contacts, name, 1);
+            assert_eq!((ty, v.len()), ("float", lines), "{name}");
+        }
     }
 }
 

@@ -6,7 +6,7 @@
 //!
 //! Pipeline and defaults: [`crate::compression::generate()`] (loose sample, compression with
 //! four walls and μ = 0, then μ restored in the stored material). Progress goes to stderr
-//! (about every 10 s), the summary to stdout. 1500 grains take a few minutes on two cores.
+//! (about every 10 s), the summary to stdout.
 
 use clap::Args;
 use std::path::PathBuf;

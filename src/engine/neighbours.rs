@@ -9,10 +9,10 @@
 //! step is `(k₀ + n_j − n_i) L` with the grains' image counts `n` — one product of an integer
 //! and L, the very bits of the minimum-image shift `−L round(Δx/L)` a list built at that step
 //! would give (a sum `s₀ + (n_j − n_i) L` of floats is not exact once the image counts differ
-//! by 3 or more, and then a result depended on when the list was last built). Grains whose radius exceeds
-//! [`LARGE_RADIUS_FACTOR`] median radii (walls made of one long rectangle) are paired with
-//! every grain by a direct test; pairs of two wall members are left out (rigid walls do not
-//! act on each other).
+//! by 3 or more, which would make a result depend on when the list was last built). Grains
+//! whose radius exceeds [`LARGE_RADIUS_FACTOR`] median radii (walls made of one long
+//! rectangle) are paired with every grain by a direct test; pairs of two wall members are
+//! left out (rigid walls do not act on each other).
 
 use glam::DVec2;
 

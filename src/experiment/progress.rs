@@ -52,10 +52,15 @@ impl Progress {
         }
     }
 
-    /// Particle-steps per second since the first report.
-    fn rate(&self, done: u64) -> f64 {
+    /// Particle-steps per second since the first report, as text (`-` before any step has
+    /// been done since it).
+    fn rate(&self, done: u64) -> String {
         let done0 = self.done0.unwrap_or(done);
-        (done - done0) as f64 * self.grains as f64 / self.start.elapsed().as_secs_f64().max(1e-9)
+        if done <= done0 {
+            return "- particle-steps/s".into();
+        }
+        let rate = (done - done0) as f64 * self.grains as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
+        format!("{rate:.2e} particle-steps/s")
     }
 
     /// Report `done` steps of the stage with a status text.
@@ -63,7 +68,7 @@ impl Progress {
         let done0 = *self.done0.get_or_insert(done);
         if let Some(bar) = &self.bar {
             bar.set_position(done);
-            bar.set_message(format!("{:.2e} particle-steps/s  {status}", self.rate(done)));
+            bar.set_message(format!("{}  {status}", self.rate(done)));
             return;
         }
         if !self.plain || self.last.is_some_and(|t| t.elapsed().as_secs_f64() < PLAIN_INTERVAL) {
@@ -74,7 +79,7 @@ impl Progress {
         let rate = self.rate(done);
         if self.total == u64::MAX {
             // A stage without a step budget: no total and no ETA.
-            eprintln!("{} {done} steps  {rate:.2e} particle-steps/s  {status}", self.label);
+            eprintln!("{} {done} steps  {rate}  {status}", self.label);
             return;
         }
         let eta = if done > done0 {
@@ -82,7 +87,7 @@ impl Progress {
         } else {
             "-".into()
         };
-        eprintln!("{} {done}/{} steps  {rate:.2e} particle-steps/s  ETA {eta}  {status}", self.label, self.total);
+        eprintln!("{} {done}/{} steps  {rate}  ETA {eta}  {status}", self.label, self.total);
     }
 
     /// Close the bar (the plain report needs nothing).

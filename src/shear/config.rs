@@ -86,7 +86,7 @@ pub struct ShearConfig {
     /// Interparticle friction μ during settling (the shear phase always uses `friction`).
     /// The packing from `generate` is compressed isotropically with μ = 0 and frozen with
     /// the working μ; settling with μ keeps that isotropic state (σ_xx/σ_yy ≈ 1), settling with
-    /// 0 lets it relax under the vertical load alone (σ_xx/σ_yy 0.4–0.7 before this option).
+    /// 0 lets it relax under the vertical load alone (σ_xx/σ_yy below 1).
     pub settle_friction: Option<f64>,
     /// While settling, servo the period L of the cell so that σ_xx = p (see
     /// `crate::shear::lateral`): shear then starts from the isotropic state of the packing.

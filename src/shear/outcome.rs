@@ -112,6 +112,94 @@ pub struct StartState {
     pub tessellation_memory: Option<f64>,
 }
 
+/// The keys of `summary.json` with their units and meanings, nested keys joined by `.`
+/// (`steady_state.<column>` stands for one object per column of
+/// [`super::series::COLUMNS`]). The book's reference is generated from it, and a test
+/// checks that a written summary has exactly these keys.
+pub const SUMMARY_KEYS: &[(&str, &str)] = &[
+    ("version", "polydem version that wrote the file"),
+    (
+        "ending",
+        "how the run ended: `completed`, `interrupted` (a signal; `polydem resume` continues) or `failed` (the blow-up guard)",
+    ),
+    ("shear_band", "band of the rotation profile over the steady window (`null` without a completed increment)"),
+    ("shear_band.width", "width where `rotation_per_strain` of `profile.csv` exceeds 80 % of its peak, fraction of h"),
+    ("shear_band.lower", "its lower edge, y/h"),
+    ("shear_band.upper", "its upper edge, y/h"),
+    ("shear_band.note", "how it is computed"),
+    ("shear_band_signed", "the same on `signed_rotation_per_strain`, turned to the sense of the net rotation"),
+    ("shear_band_signed.width", "fraction of h"),
+    ("shear_band_signed.lower", "y/h"),
+    ("shear_band_signed.upper", "y/h"),
+    ("shear_band_signed.note", "how it is computed"),
+    ("band_statistics", "the band of each completed increment of the steady window alone"),
+    ("band_statistics.rotation", "from the increment's mean \\|Δθ\\|/Δγ per layer"),
+    ("band_statistics.rotation.increments", "increments with a band"),
+    ("band_statistics.rotation.centre_mean", "mean centre (midpoint of the edges), y/h"),
+    (
+        "band_statistics.rotation.centre_sd",
+        "sample SD of the centre over the increments (its wandering), fraction of h",
+    ),
+    ("band_statistics.rotation.width_mean", "mean width, fraction of h"),
+    ("band_statistics.rotation.width_sd", "sample SD of the width, fraction of h"),
+    ("band_statistics.rotation.per_increment", "list of `{centre, width}` per increment, y/h and fraction of h"),
+    ("band_statistics.shear_rate", "from \\|∂v̄_x/∂y\\| of the layer means of `layers.csv` over the increment"),
+    ("band_statistics.shear_rate.increments", "increments with a band"),
+    ("band_statistics.shear_rate.centre_mean", "y/h"),
+    ("band_statistics.shear_rate.centre_sd", "fraction of h"),
+    ("band_statistics.shear_rate.width_mean", "fraction of h"),
+    ("band_statistics.shear_rate.width_sd", "fraction of h"),
+    (
+        "band_statistics.shear_rate.per_increment",
+        "list of `{strain, centre, width}` per increment (strain at its start)",
+    ),
+    ("band_statistics.note", "how they are computed"),
+    ("start", "the cell when shearing began (after settling, walls at rest)"),
+    ("start.stress_ratio", "σ_xx/σ_yy (1 for an isotropic state)"),
+    ("start.coordination", "C_m = tr F over the free grains"),
+    ("start.coordination_no_rattlers", "contacts per free grain with at least two contacts"),
+    ("start.stress_yy", "σ_yy, N/m"),
+    ("start.stress_xy", "σ_xy (symmetric part), N/m"),
+    ("start.void_ratio", "e"),
+    ("start.height", "h between the wall layers' centroid lines, m"),
+    ("start.normal_force", "normal force of the grains on the top wall, N"),
+    ("start.stress_height", "distance between the wall layers' inner contact surfaces, m"),
+    ("start.kinetic_energy", "kinetic energy of the free grains, J"),
+    (
+        "start.tessellation_memory",
+        "share of the contacts joining tessellation neighbours (`null` without a recorded tessellation)",
+    ),
+    ("end", "the cell at the end of the run"),
+    (
+        "end.tessellation_memory_by_fifth",
+        "tessellation memory of the contacts in each fifth of the height, bottom first (`null` entries: no contact)",
+    ),
+    ("steady_state_window", "the samples the steady-state statistics are taken over"),
+    ("steady_state", "statistics over the steady window, one object per column of `series.csv`"),
+    (
+        "steady_state.<column>",
+        "`{mean, error, samples}` of a column of `series.csv` over the window (error: block-averaged standard error of the mean)",
+    ),
+    ("samples", "rows of `series.csv`"),
+    ("steps", "steps of the shear phase"),
+    ("settle_steps", "steps of the settling phase"),
+    ("dt", "time step, s"),
+    ("h0", "h₀, m (the strain is the top wall's displacement over h₀)"),
+    ("width", "period L of the cell during shear, m"),
+    ("grains", "grains in the cell, wall grains included"),
+    ("threads", "worker threads"),
+    ("pipeline", "implementation of the step (`engine`)"),
+    ("wall_time", "wall time of the run, all sessions (resumes included), s"),
+    ("particle_steps_per_second", "grains × shear steps over the compute time of the shear phase, all sessions, 1/s"),
+    ("diagnostics", "time-step failures recorded"),
+    ("failure", "why the blow-up guard stopped the run (`null` otherwise)"),
+    ("state_hash", "hash of the end state (hexadecimal): equal hashes, bit-identical states"),
+    (
+        "recording",
+        "list of the recordings written (rrd first, then vtk): `path`, `frames`, `samples`, `log_seconds`, `series_seconds`, `finish_seconds` (s), `bytes`",
+    ),
+];
+
 #[derive(Serialize)]
 struct Band {
     /// Width of the region where the rotation profile exceeds 80 % of its peak, fraction of h.

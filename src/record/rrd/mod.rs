@@ -43,8 +43,6 @@ use super::{ColourBy, ForceFilter, RecordError, RecordStats, frame_due};
 use crate::experiment::LatestRow;
 use crate::measure::{GrainMicro, PolarDistributions};
 
-pub use blueprint::blueprint;
-
 /// Options of a recording.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RrdOptions {
@@ -106,9 +104,9 @@ impl RrdRecorder {
             .batcher_config(batching)
             .recording_name(options.recording_name.clone())
             .enabled(true)
-            .with_blueprint(blueprint(&options.series))
             .save(path)
             .map_err(|e| RecordError::at(path, e))?;
+        blueprint::send(&stream, &options.series).map_err(|e| RecordError::at(path, e))?;
         stream.set_log_time_enabled(false);
         stream.set_log_tick_enabled(false);
         layers::log_static(&stream, &options.series).map_err(|e| RecordError::at(path, e))?;
