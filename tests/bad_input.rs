@@ -178,6 +178,12 @@ fn bad_input_is_refused_with_a_message_naming_it() {
         case("threads", &["shear", "--out", &out, "--threads", "5000"], 2, &["threads = 5000", "1024"]),
         case("friction", &["shear", "--out", &out, "--friction", "-0.5"], 2, &["friction = -0.5", "0 to 10"]),
         case(
+            "track band",
+            &["shear", "--out", &out, "--track", "5", "--track-band", "0.8,0.2"],
+            2,
+            &["track_band = [0.8, 0.2]", "0 ≤ low < high ≤ 1"],
+        ),
+        case(
             "not a number",
             &["shear", "--out", &out, "--velocity", "fast"],
             2,
@@ -449,6 +455,7 @@ fn bad_input_config_keys_are_the_fields() {
         packing: Some("p.json".into()),
         rrd: Some("r.rrd".into()),
         vtk: Some("vtk".into()),
+        track_band: Some([0.25, 0.75]),
         ..ShearConfig::default()
     };
     let table: toml::Table = toml::from_str(&c.to_toml()).unwrap();

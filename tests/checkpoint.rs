@@ -292,3 +292,36 @@ fn a_finished_run_extends_when_its_samples_are_offset_from_the_checks() {
     assert!(steps.windows(2).all(|w| w[1] > w[0]), "rows in increasing steps");
     assert!(o.samples.len() > before + 5, "{} rows after the extension, {before} before", o.samples.len());
 }
+
+/// `(id, y)` of the first sample's rows of `tracks.csv` in `dir`.
+fn first_tracks(dir: &Path) -> Vec<(u32, f64)> {
+    let text = std::fs::read_to_string(dir.join("tracks.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let first = rows[0][0];
+    rows.iter().take_while(|r| r[0] == first).map(|r| (r[2].parse().unwrap(), r[4].parse().unwrap())).collect()
+}
+
+#[test]
+fn grains_tracked_by_height_come_from_their_band_and_a_resumed_run_follows_the_same_ones() {
+    let banded = |band| ShearConfig { track_band: Some(band), ..config(STRAIN) };
+    let (low, high) = (tmp("band-low"), tmp("band-high"));
+    run_shear(&banded([0.0, 0.5]), &packing(), &low, false).unwrap();
+    let o = run_shear(&banded([0.5, 1.0]), &packing(), &high, false).unwrap();
+    let (a, b) = (first_tracks(&low), first_tracks(&high));
+    assert_eq!((a.len(), b.len()), (10, 10), "ten grains each");
+    assert!(a.iter().all(|g| b.iter().all(|h| g.0 != h.0)), "the halves share no grain");
+    // Chosen at the start of shear by height: the lower half's highest grain is below the
+    // upper half's lowest, up to what 20 steps of shear move a grain (well under 0.1 d).
+    let top_of_low = a.iter().map(|g| g.1).fold(f64::MIN, f64::max);
+    let bottom_of_high = b.iter().map(|g| g.1).fold(f64::MAX, f64::min);
+    assert!(top_of_low < bottom_of_high + 1e-4, "{top_of_low} vs {bottom_of_high}");
+    // The set is kept in the checkpoint: stopped halfway and resumed, the same file.
+    let dir = tmp("band-resumed");
+    let half = o.steps / 2;
+    let mut run = ShearRun::new(&banded([0.5, 1.0]), &packing(), &dir, false).unwrap();
+    let stopped = run.execute(&|r| matches!(r.stage, Phase::Shearing { steps } if steps >= half)).unwrap();
+    assert_eq!(stopped.ending, RunEnding::Interrupted);
+    assert_eq!(ShearCheckpoint::load(&dir).unwrap().run.tracked.len(), 10);
+    ShearRun::resume(&dir, &ResumeOptions::default(), false).unwrap().execute(&|_| false).unwrap();
+    assert_eq!(std::fs::read(dir.join("tracks.csv")).unwrap(), std::fs::read(high.join("tracks.csv")).unwrap());
+}

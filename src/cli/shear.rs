@@ -86,6 +86,10 @@ pub struct ShearArgs {
     /// [default 0: none].
     #[arg(long)]
     pub track: Option<usize>,
+    /// Choose the tracked grains among those whose centroid lies between these heights when
+    /// the tracks begin, as fractions of h between the wall layers (e.g. 0.4,0.8).
+    #[arg(long, value_name = "LOW,HIGH", value_parser = parse_band)]
+    pub track_band: Option<[f64; 2]>,
     /// Friction μ while the packing settles under the normal load before shear
     /// [default: the working --friction; 0 reproduces the older frictionless settle].
     #[arg(long)]
@@ -177,6 +181,9 @@ pub fn resolve_onto(mut cfg: ShearConfig, args: &ShearArgs) -> Result<ShearConfi
     }
     if args.spread.is_some() {
         cfg.spread = args.spread;
+    }
+    if args.track_band.is_some() {
+        cfg.track_band = args.track_band;
     }
     if args.settle_friction.is_some() {
         cfg.settle_friction = args.settle_friction;
@@ -350,5 +357,17 @@ pub fn report(o: &RunOutcome, cfg: &ShearConfig, out: &std::path::Path) {
             1e3 * r.seconds_per_frame(),
             r.finish_seconds,
         );
+    }
+}
+
+/// `LOW,HIGH` as two numbers (their range is checked with the configuration).
+fn parse_band(s: &str) -> Result<[f64; 2], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    match parts[..] {
+        [low, high] => match (low.parse(), high.parse()) {
+            (Ok(low), Ok(high)) => Ok([low, high]),
+            _ => Err(format!("'{s}' is not two numbers LOW,HIGH")),
+        },
+        _ => Err(format!("'{s}' is not two numbers LOW,HIGH")),
     }
 }

@@ -157,6 +157,10 @@ pub struct RunRecord {
     pub wall_time: f64,
     /// Compute time of the shear phase so far, s (all sessions).
     pub shear_time: f64,
+    /// The grains of `tracks.csv` when they were chosen by height (`track_band`), so a
+    /// resumed run follows the same ones; empty otherwise.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tracked: Vec<u32>,
 }
 
 impl RunRecord {
@@ -176,6 +180,7 @@ impl RunRecord {
             steady_started: false,
             wall_time: 0.0,
             shear_time: 0.0,
+            tracked: Vec::new(),
         }
     }
 

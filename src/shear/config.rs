@@ -109,6 +109,10 @@ pub struct ShearConfig {
     /// Free grains whose position and angle are written at every sample to `tracks.csv`
     /// (`crate::shear::tracks`); 0: none.
     pub track: usize,
+    /// Choose the tracked grains among the free grains whose centroid lies in `[low, high]`
+    /// (fractions of h between the wall layers' centroid lines) when the tracks begin (the
+    /// start of shear, or of a branch); `None`: among all free grains.
+    pub track_band: Option<[f64; 2]>,
     /// Strain increment Δγ over which the profile's rotations are accumulated (paper: 1,
     /// the default). Only increments completed inside `[steady_from, strain]` count, so a
     /// steady window shorter than one increment gives no profile and no band width.
@@ -176,6 +180,7 @@ impl Default for ShearConfig {
             top_moves_positive_x: false,
             layers: 20,
             track: 0,
+            track_band: None,
             profile_increment: 1.0,
             packing: None,
             checkpoint_every: 10.0,
@@ -206,7 +211,7 @@ fn check(ok: bool, key: &'static str, value: impl ToString, allowed: impl Into<S
 }
 
 /// Every key of the TOML file (the fields of [`ShearConfig`], in order).
-pub const KEYS: [&str; 45] = [
+pub const KEYS: [&str; 46] = [
     "particles",
     "width",
     "height",
@@ -243,6 +248,7 @@ pub const KEYS: [&str; 45] = [
     "top_moves_positive_x",
     "layers",
     "track",
+    "track_band",
     "profile_increment",
     "packing",
     "checkpoint_every",
@@ -304,6 +310,7 @@ fn expected_type(key: &str) -> &'static str {
         "integrator" => "\"gear\" or \"verlet\"",
         "orientation" | "rrd_colour" | "rrd_forces" => "a string",
         "packing" | "rrd" | "vtk" => "a string (a path)",
+        "track_band" => "two numbers [low, high]",
         "settle_lateral" | "top_moves_positive_x" | "energy" | "hold_rotations" => "true or false",
         _ => "a number",
     }
@@ -548,6 +555,10 @@ impl ShearConfig {
             self.settle_stress_tolerance,
             "in (0, 1] (dimensionless)",
         )?;
+        if let Some([low, high]) = self.track_band {
+            let ok = low.is_finite() && high.is_finite() && 0.0 <= low && low < high && high <= 1.0;
+            check(ok, "track_band", format!("[{low}, {high}]"), "[low, high] with 0 ≤ low < high ≤ 1")?;
+        }
         if let Some(m) = self.settle_friction {
             check(nonneg(m) && m <= 10.0, "settle_friction", m, "0 to 10")?;
         }

@@ -25,7 +25,7 @@ use crate::prelude::*;
 /// Keys of the configuration a branch may change. Every other key must equal the
 /// checkpoint's: they describe the sample, the walls or the contact law the saved state was
 /// made with.
-pub const BRANCH_KEYS: [&str; 18] = [
+pub const BRANCH_KEYS: [&str; 19] = [
     "velocity",
     "strain",
     "steady_from",
@@ -39,6 +39,7 @@ pub const BRANCH_KEYS: [&str; 18] = [
     "every",
     "profile_increment",
     "track",
+    "track_band",
     "checkpoint_every",
     "rrd",
     "rrd_every",

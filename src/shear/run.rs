@@ -393,7 +393,15 @@ impl ShearRun {
         if self.config.track > 0 {
             let path = self.out.join("tracks.csv");
             let keep = self.record.layers.last().map_or(0, |(step, ..)| *step);
-            let tracks = super::tracks::Tracks::open(&path, &mut self.cell.sim.world, self.config.track, keep);
+            let (world, record) = (&mut self.cell.sim.world, &mut self.record);
+            let tracks = super::tracks::Tracks::open(
+                &path,
+                world,
+                self.config.track,
+                self.config.track_band,
+                &mut record.tracked,
+                keep,
+            );
             self.tracks = Some(io(&path, tracks)?);
         }
         Ok(())

@@ -5,9 +5,11 @@
 //! long-axis direction (degrees in [0°, 180°), [`crate::measure::grain_orientation_deg`]).
 //!
 //! The grains are `track` free grains spread evenly over the free ids in increasing order
-//! (every `N_free/track`-th), so the set depends only on the packing and the wall layers. A
-//! resumed run keeps the rows up to its checkpoint's last sample and appends; rows neither
-//! repeat nor skip.
+//! (every `N_free/track`-th), so the set depends only on the packing and the wall layers.
+//! With `track_band = [low, high]` they are spread over the free grains whose centroid lies
+//! between those fractions of h (between the wall layers' centroid lines) when the tracks
+//! begin; the set is kept in the checkpoint. A resumed run keeps the rows up to its
+//! checkpoint's last sample and appends; rows neither repeat nor skip.
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Write};
@@ -29,6 +31,28 @@ pub const TRACK_COLUMNS: [(&str, &str); 7] = [
     ("long_axis", "degrees in [0, 180), long-axis direction"),
 ];
 
+/// `count` free grains spread evenly over the free ids (those in `band` of the height when
+/// given), sorted.
+fn choose(world: &mut World, count: usize, band: Option<[f64; 2]>) -> Vec<u32> {
+    let members: Vec<(Entity, glam::DVec2)> =
+        world.query::<(&WallMember, &Position)>().iter(world).map(|(m, x)| (m.0, x.0)).collect();
+    let geometry = world.get_resource::<super::ShearGeometry>();
+    let lines = geometry.map(|g| super::measure::layer_heights(g, &members));
+    let inside = |y: f64| match (band, lines) {
+        (Some([low, high]), Some((bottom, top))) => (low..=high).contains(&((y - bottom) / (top - bottom))),
+        _ => true,
+    };
+    let mut free: Vec<u32> = world
+        .query_filtered::<(&ParticleId, &Position), Without<WallMember>>()
+        .iter(world)
+        .filter(|(_, x)| inside(x.0.y))
+        .map(|(id, _)| id.0)
+        .collect();
+    free.sort_unstable();
+    let count = count.min(free.len());
+    (0..count).map(|k| free[k * free.len() / count]).collect()
+}
+
 /// The open `tracks.csv` and the ids it follows.
 pub struct Tracks {
     ids: Vec<u32>,
@@ -36,14 +60,27 @@ pub struct Tracks {
 }
 
 impl Tracks {
-    /// Open `path` for `count` grains of `world`; rows of an existing file with a step
-    /// above `keep_through` are dropped (a resumed run writes them again).
-    pub fn open(path: &Path, world: &mut World, count: usize, keep_through: u64) -> std::io::Result<Self> {
-        let mut free: Vec<u32> =
-            world.query_filtered::<&ParticleId, Without<WallMember>>().iter(world).map(|id| id.0).collect();
-        free.sort_unstable();
-        let count = count.min(free.len());
-        let ids: Vec<u32> = (0..count).map(|k| free[k * free.len() / count]).collect();
+    /// Open `path` for `count` grains of `world` (the ids in `tracked` when it is not empty;
+    /// else chosen, within `band` when given, and written into `tracked` in that case); rows
+    /// of an existing file with a step above `keep_through` are dropped (a resumed run writes
+    /// them again).
+    pub fn open(
+        path: &Path,
+        world: &mut World,
+        count: usize,
+        band: Option<[f64; 2]>,
+        tracked: &mut Vec<u32>,
+        keep_through: u64,
+    ) -> std::io::Result<Self> {
+        let ids = if tracked.is_empty() {
+            let ids = choose(world, count, band);
+            if band.is_some() {
+                tracked.clone_from(&ids);
+            }
+            ids
+        } else {
+            tracked.clone()
+        };
         let mut kept = Vec::new();
         if let Ok(f) = File::open(path) {
             for line in BufReader::new(f).lines().skip(1) {
