@@ -362,12 +362,9 @@ pub fn report(o: &RunOutcome, cfg: &ShearConfig, out: &std::path::Path) {
 
 /// `LOW,HIGH` as two numbers (their range is checked with the configuration).
 fn parse_band(s: &str) -> Result<[f64; 2], String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    match parts[..] {
-        [low, high] => match (low.parse(), high.parse()) {
-            (Ok(low), Ok(high)) => Ok([low, high]),
-            _ => Err(format!("'{s}' is not two numbers LOW,HIGH")),
-        },
+    let (low, high) = s.split_once(',').unwrap_or((s, ""));
+    match (low.trim().parse(), high.trim().parse()) {
+        (Ok(low), Ok(high)) => Ok([low, high]),
         _ => Err(format!("'{s}' is not two numbers LOW,HIGH")),
     }
 }

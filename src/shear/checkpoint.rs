@@ -157,8 +157,8 @@ pub struct RunRecord {
     pub wall_time: f64,
     /// Compute time of the shear phase so far, s (all sessions).
     pub shear_time: f64,
-    /// The grains of `tracks.csv` when they were chosen by height (`track_band`), so a
-    /// resumed run follows the same ones; empty otherwise.
+    /// The grains of `tracks.csv`, so a resumed run follows the same ones (empty without
+    /// tracks; a checkpoint written before this field chooses them again, by id).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub tracked: Vec<u32>,
 }

@@ -393,13 +393,13 @@ impl ShearRun {
         if self.config.track > 0 {
             let path = self.out.join("tracks.csv");
             let keep = self.record.layers.last().map_or(0, |(step, ..)| *step);
-            let (world, record) = (&mut self.cell.sim.world, &mut self.record);
+            let (count, band) = (self.config.track, self.config.track_band);
             let tracks = super::tracks::Tracks::open(
                 &path,
-                world,
-                self.config.track,
-                self.config.track_band,
-                &mut record.tracked,
+                &mut self.cell.sim.world,
+                count,
+                band,
+                &mut self.record.tracked,
                 keep,
             );
             self.tracks = Some(io(&path, tracks)?);

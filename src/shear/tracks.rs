@@ -8,7 +8,7 @@
 //! (every `N_free/track`-th), so the set depends only on the packing and the wall layers.
 //! With `track_band = [low, high]` they are spread over the free grains whose centroid lies
 //! between those fractions of h (between the wall layers' centroid lines) when the tracks
-//! begin; the set is kept in the checkpoint. A resumed run keeps the rows up to its
+//! begin. The set is kept in the checkpoint. A resumed run keeps the rows up to its
 //! checkpoint's last sample and appends; rows neither repeat nor skip.
 
 use std::fs::File;
@@ -60,10 +60,9 @@ pub struct Tracks {
 }
 
 impl Tracks {
-    /// Open `path` for `count` grains of `world` (the ids in `tracked` when it is not empty;
-    /// else chosen, within `band` when given, and written into `tracked` in that case); rows
-    /// of an existing file with a step above `keep_through` are dropped (a resumed run writes
-    /// them again).
+    /// Open `path` for the grains in `tracked`, first chosen into it (`count` grains of
+    /// `world`, within `band` when given) when it is empty; rows of an existing file with a
+    /// step above `keep_through` are dropped (a resumed run writes them again).
     pub fn open(
         path: &Path,
         world: &mut World,
@@ -72,15 +71,10 @@ impl Tracks {
         tracked: &mut Vec<u32>,
         keep_through: u64,
     ) -> std::io::Result<Self> {
-        let ids = if tracked.is_empty() {
-            let ids = choose(world, count, band);
-            if band.is_some() {
-                tracked.clone_from(&ids);
-            }
-            ids
-        } else {
-            tracked.clone()
-        };
+        if tracked.is_empty() {
+            *tracked = choose(world, count, band);
+        }
+        let ids = tracked.clone();
         let mut kept = Vec::new();
         if let Ok(f) = File::open(path) {
             for line in BufReader::new(f).lines().skip(1) {
