@@ -152,6 +152,36 @@ fn a_branch_with_unchanged_options_continues_the_series_exactly() {
     assert!(e.to_string().contains("pressure"), "{e}");
 }
 
+/// A branch stopped half-way and resumed ends where the branch that never stopped ends
+/// (its steps count from the branch point, not from γ = 0), with the same files.
+#[test]
+fn a_branch_stopped_and_resumed_ends_at_its_strain_like_the_straight_branch() {
+    let (o, _) = straight();
+    let dir = tmp("branch-resume-source");
+    let mut run = ShearRun::new(&config(STRAIN), &packing(), &dir, false).unwrap();
+    let third = o.steps / 3;
+    run.execute(&|r| matches!(r.stage, Phase::Shearing { steps } if steps >= third)).unwrap();
+    let source = dir.join(FILE_NAME);
+    let reference = tmp("branch-straight");
+    let b = ShearRun::branch(&source, &config(STRAIN), &reference, false).unwrap().execute(&|_| false).unwrap();
+    assert_eq!(b.ending, RunEnding::Completed);
+    let resumed = tmp("branch-resumed");
+    let half = b.steps / 2;
+    let stopped = ShearRun::branch(&source, &config(STRAIN), &resumed, false)
+        .unwrap()
+        .execute(&|r| matches!(r.stage, Phase::Shearing { steps } if steps >= half))
+        .unwrap();
+    assert_eq!(stopped.ending, RunEnding::Interrupted);
+    let r = ShearRun::resume(&resumed, &ResumeOptions::default(), false).unwrap().execute(&|_| false).unwrap();
+    assert_eq!(r.ending, RunEnding::Completed);
+    assert_eq!(r.steps, b.steps, "the resumed branch runs the straight branch's steps");
+    // The last sample is the last step's (a step is about 0.5 % of this strain); counted
+    // from γ = 0, the resumed branch would run a third further.
+    let last = r.samples.last().unwrap()[2];
+    assert!((last - STRAIN).abs() < 0.01 * STRAIN, "the resumed branch ends at γ = {last}, not at {STRAIN}");
+    assert_same_files(&reference, &resumed);
+}
+
 #[test]
 fn changing_the_time_step_rescales_the_gear_terms_exactly() {
     use polydem::prelude::*;

@@ -161,6 +161,11 @@ pub struct RunRecord {
     /// tracks; a checkpoint written before this field chooses them again, by id).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub tracked: Vec<u32>,
+    /// The strain at which the shear steps of this record begin to count: 0 for a run
+    /// sheared from its packing, the saved state's strain for a branch. `None` in a
+    /// checkpoint written before this field (a resume infers it, [`RunRecord::origin`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin_strain: Option<f64>,
 }
 
 impl RunRecord {
@@ -181,7 +186,22 @@ impl RunRecord {
             wall_time: 0.0,
             shear_time: 0.0,
             tracked: Vec::new(),
+            origin_strain: Some(0.0),
         }
+    }
+
+    /// The strain at which the shear steps count from: the recorded one, or for a
+    /// checkpoint written before it was recorded, inferred from the step total to `strain`
+    /// (with `h0` in m, `velocity` in m/s, `dt` in s): 0 when it is the total of a run from
+    /// γ = 0, else the branch's start to within one step's strain.
+    pub fn origin(&self, strain: f64, h0: f64, velocity: f64, dt: f64) -> f64 {
+        self.origin_strain.unwrap_or_else(|| {
+            if self.total == super::run::shear_steps(strain, h0, velocity, dt) {
+                0.0
+            } else {
+                strain - self.total as f64 * velocity * dt / h0
+            }
+        })
     }
 
     /// The series rows as fixed-size rows.

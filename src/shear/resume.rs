@@ -131,8 +131,16 @@ impl ShearRun {
         }
         record.ending = None;
         if let Phase::Shearing { .. } = record.stage {
+            // The steps count from the record's origin (a branch's from its start), and the
+            // end strain may have been raised.
             let dt = f64::from_bits(ck.sim.dt);
-            record.total = shear_steps(config.strain, record.h0, config.velocity, dt);
+            let origin = record.origin(ck.config.strain, record.h0, config.velocity, dt);
+            record.origin_strain = Some(origin);
+            record.total = if config.strain == ck.config.strain {
+                record.total
+            } else {
+                shear_steps(config.strain - origin, record.h0, config.velocity, dt)
+            };
         }
         let mut state = ck.sim.clone();
         state.threads = config.threads;
@@ -214,6 +222,7 @@ impl ShearRun {
                 record.settle_steps = ck.run.settle_steps;
                 record.h0 = ck.run.h0;
                 record.total = shear_steps(config.strain - strain_now, record.h0, config.velocity, new_dt);
+                record.origin_strain = Some(strain_now);
                 record.every = if config.every > 0 { config.every } else { (record.total / 500).max(1) };
                 record.stage = Phase::Shearing { steps: 0 };
                 let w = &mut cell.sim.world;
