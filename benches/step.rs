@@ -10,8 +10,11 @@
 //!   pair hook that changes nothing, with a per-step body-force system that adds 0 N, inside
 //!   a `WallBox` with velocity-driven walls, and with stress-servo walls — each against the
 //!   grains alone;
-//! * `sweep`: the dense packing at 1 500, 6 000, 24 000 and 96 000 grains, each size in its
-//!   own process so its peak resident memory per grain can be read.
+//! * `sweep`: the dense packing at 1 500, 6 000, 24 000, 96 000 and 1 000 000 grains, each
+//!   size in its own process so its memory can be read: the live heap per grain after the
+//!   timed steps (counted by this binary's allocator), the engine's share by structure
+//!   ([`Engine::heap_bytes`](polydem::engine::Engine::heap_bytes)), the rest (the ECS and its
+//!   tables) and the peak resident memory. `SWEEP` (e.g. `1500,96000`) chooses the sizes.
 //!
 //! Run: `cargo bench --bench step` (all parts) or `BENCH=compose cargo bench --bench step`;
 //! `REPEATS` (default 5) sets the repetitions per median.
@@ -21,7 +24,37 @@ use polydem::measure::MeasureEvery;
 use polydem::prelude::*;
 use polydem::sample::{Packing, TessellationParams, tessellate};
 use polydem::shear::{ShearConfig, build_shear_cell_with};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
+
+/// The system allocator, counting the live heap bytes.
+struct Counting;
+
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        LIVE.fetch_add(layout.size(), Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        LIVE.fetch_add(layout.size(), Ordering::Relaxed);
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        LIVE.fetch_add(new_size, Ordering::Relaxed);
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
 
 fn dense(n: usize, threads: usize) -> Simulation {
     let (nx, ny) = lattice(n);
@@ -166,6 +199,10 @@ fn composed(threads: usize, c: Composition) -> Simulation {
     b.build().expect("builds")
 }
 
+fn n_grains(sim: &mut Simulation) -> usize {
+    sim.world.query::<&ParticleId>().iter(&sim.world).count()
+}
+
 fn peak_rss_kb() -> f64 {
     let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
     s.lines()
@@ -183,8 +220,33 @@ fn main() {
         let threads: usize = args[k + 2].parse().unwrap();
         // The same steps at every size (the packing relaxes as it runs, so the workload
         // changes with time, not with N): past the first detections, then 300 timed.
-        let (r, grains) = rate(|| dense(n, threads), 100, 300, 300, 3);
-        println!("{grains} {threads} {r:.6e} {:.3}", peak_rss_kb() * 1024.0 / grains as f64);
+        // 300 timed steps after 100; the median of 3 (one run from 200 000 grains); the
+        // memory is the last simulation's, after its steps.
+        let repeats = if n >= 200_000 { 1 } else { 3 };
+        let (mut rates, mut last) = (Vec::new(), None);
+        for _ in 0..repeats {
+            let mut sim = dense(n, threads);
+            sim.run(100);
+            let t0 = Instant::now();
+            sim.run(300);
+            rates.push(300.0 * n_grains(&mut sim) as f64 / t0.elapsed().as_secs_f64());
+            last = Some(sim);
+        }
+        rates.sort_by(|a, b| a.total_cmp(b));
+        let (r, mut sim) = (rates[rates.len() / 2], last.expect("one run"));
+        let grains = n_grains(&mut sim);
+        let live = LIVE.load(Ordering::Relaxed) as f64 / grains as f64;
+        let parts = sim.world.resource::<Engine>().heap_bytes();
+        let engine: usize = parts.iter().map(|p| p.1).sum();
+        let per = |b: usize| b as f64 / grains as f64;
+        println!(
+            "{grains} {threads} {r:.6e} {:.3} {live:.1} {:.1}",
+            peak_rss_kb() * 1024.0 / grains as f64,
+            per(engine)
+        );
+        for (name, b) in parts {
+            println!("part {:.1} {name}", per(b));
+        }
         return;
     }
     // One run of the shear phase, for profilers: `--profile-shear STEPS THREADS`.
@@ -241,21 +303,55 @@ fn main() {
     }
     if parts.contains("sweep") {
         println!();
-        println!("| grains | threads | engine (M p-s/s) | ns per particle-step | peak RSS per grain (B) |");
-        println!("|---|---|---|---|---|");
+        println!(
+            "| grains | threads | engine (M p-s/s) | ns per particle-step | live heap per grain (B) | engine | ECS and the rest | peak RSS per grain (B) |"
+        );
+        println!("|---|---|---|---|---|---|---|---|");
         let exe = std::env::current_exe().expect("bench binary");
-        for n in [1500usize, 6000, 24000, 96000] {
+        let sizes: Vec<usize> = std::env::var("SWEEP")
+            .ok()
+            .map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect())
+            .unwrap_or_else(|| vec![1500, 6000, 24000, 96000, 1_000_000]);
+        let mut structures = Vec::new();
+        for n in sizes {
             for threads in [1usize, 2] {
                 let out = std::process::Command::new(&exe)
                     .args(["--sweep-one", &n.to_string(), &threads.to_string()])
                     .output()
                     .expect("child");
-                let line = String::from_utf8_lossy(&out.stdout);
-                let f: Vec<f64> = line.split_whitespace().filter_map(|x| x.parse().ok()).collect();
-                if f.len() == 4 {
-                    println!("| {} | {} | {:.2} | {:.0} | {:.0} |", f[0], f[1], f[2] / 1e6, 1e9 / f[2], f[3]);
+                let text = String::from_utf8_lossy(&out.stdout);
+                let mut lines = text.lines();
+                let f: Vec<f64> =
+                    lines.next().unwrap_or("").split_whitespace().filter_map(|x| x.parse().ok()).collect();
+                if f.len() == 6 {
+                    println!(
+                        "| {} | {} | {:.2} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} |",
+                        f[0],
+                        f[1],
+                        f[2] / 1e6,
+                        1e9 / f[2],
+                        f[4],
+                        f[5],
+                        f[4] - f[5],
+                        f[3]
+                    );
+                    if threads == 2 {
+                        structures.push((f[0], lines.map(str::to_owned).collect::<Vec<_>>()));
+                    }
                 } else {
                     println!("| {n} | {threads} | failed: {} |", String::from_utf8_lossy(&out.stderr).trim());
+                }
+            }
+        }
+        println!();
+        println!("Engine bytes per grain by structure (two threads):");
+        for (n, lines) in structures {
+            println!();
+            println!("{n} grains:");
+            for l in lines {
+                if let Some(rest) = l.strip_prefix("part ") {
+                    let (b, name) = rest.split_once(' ').unwrap_or((rest, ""));
+                    println!("- {name}: {b} B");
                 }
             }
         }

@@ -36,6 +36,7 @@ mod bodies;
 mod disjoint;
 pub mod gear;
 pub mod hooks;
+mod memory;
 mod neighbours;
 mod pairs;
 mod sync;
@@ -96,7 +97,6 @@ pub struct Engine {
     pub(crate) walls: Vec<WallState>,
     pub(crate) pairs: Vec<Pair>,
     pub(crate) pair_forces: Vec<PairForce>,
-    pub(crate) pairs_scratch: Vec<Pair>,
     pub(crate) incidence_fill: Vec<u32>,
     pub(crate) listed: Vec<ListedPair>,
     pub(crate) cells: neighbours::CellScratch,
@@ -203,6 +203,7 @@ impl Engine {
             dt: self.dt,
             skip_separated: self.skip_separated,
             reuse_crossings: self.reuse_crossings,
+            record: self.due,
             penetration: self.due || law.uses_penetration(),
         };
         self.pair_forces.resize(self.pairs.len(), PairForce::default());
@@ -250,16 +251,9 @@ impl Engine {
                     let slot = c * GRAIN_CHUNK + k;
                     let (mut f, mut t) = (DVec2::ZERO, 0.0);
                     for &e in &incidence[start[slot] as usize..start[slot + 1] as usize] {
-                        let p = &pairs[(e >> 1) as usize];
-                        if p.active {
-                            if e & 1 == 1 {
-                                f += p.force;
-                                t += p.torque_j;
-                            } else {
-                                f += -p.force;
-                                t += p.torque_i;
-                            }
-                        }
+                        let (fe, te) = pairs[(e >> 1) as usize].ends[(e & 1) as usize];
+                        f += fe;
+                        t += te;
                     }
                     b.contact_force = f;
                     b.contact_torque = t;
@@ -399,11 +393,10 @@ impl Engine {
             &mut self.cells,
             &mut self.listed,
         );
-        // The previous list goes to a scratch buffer (no allocation once sizes settle).
-        let mut old = std::mem::take(&mut self.pairs_scratch);
-        std::mem::swap(&mut old, &mut self.pairs);
+        // The new list is built beside the previous one, which is then freed (a build every
+        // few hundred steps; no second list is kept between builds).
+        let old = std::mem::replace(&mut self.pairs, Vec::with_capacity(self.listed.len()));
         let next = &mut self.pairs;
-        next.clear();
         let mut k = 0;
         for l in &self.listed {
             while k < old.len() && old[k].key < l.key {
@@ -426,8 +419,12 @@ impl Engine {
                 self.to_despawn.push((e, o.key));
             }
         }
-        self.pairs_scratch = old;
+        drop(old);
+        // The candidates are not needed until the next build.
+        self.listed = Vec::new();
         self.set_pair_constants();
+        // Force slots start at zero (a slot holds forces only while its pair is in contact).
+        self.pair_forces = vec![PairForce::default(); self.pairs.len()];
         // Incidence lists in pair order (pairs are sorted by id, so each grain's contacts
         // are summed in the order of its partners' ids).
         let n = self.bodies.len();

@@ -90,6 +90,19 @@ pub struct CellScratch {
     fill: Vec<u32>,
 }
 
+impl CellScratch {
+    /// Heap bytes of the grid's arrays.
+    pub(crate) fn heap_bytes(&self) -> usize {
+        use super::memory::bytes;
+        bytes(&self.cell_of)
+            + bytes(&self.start)
+            + bytes(&self.items)
+            + bytes(&self.large)
+            + bytes(&self.radii)
+            + bytes(&self.fill)
+    }
+}
+
 /// The median bounding radius of the grains, m.
 pub fn median_radius(bodies: &[Body], scratch: &mut Vec<f64>) -> f64 {
     scratch.clear();

@@ -74,24 +74,20 @@ pub struct Pair {
     pub xi: f64,
     /// The contact's entity, if it has been given one at a synchronisation.
     pub entity: Option<Entity>,
-    /// Contact geometry of this step (valid when `active`).
+    /// Contact geometry of the last synchronisation step (valid when `active` then).
     pub geometry: ContactGeometry,
-    /// Contact force on `j` of this step (valid when `active`).
+    /// Contact force on `j` of the last synchronisation step (valid when `active` then).
     pub force: ContactForce,
 }
 
 /// What the force sum of a step reads of a pair (kept apart from [`Pair`] so the per-grain
-/// gather touches 40 bytes per pair, not the whole pair).
+/// gather touches 48 bytes per pair, not the whole pair): the force and torque on each end,
+/// zero while the pair is not in contact, so the gather adds without branching (adding
+/// `+0.0` to a sum that starts at `+0.0` changes no bit).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PairForce {
-    /// Contact force on `j`, N (the opposite acts on `i`).
-    pub force: DVec2,
-    /// Torque of the force on `i` about its centroid, N·m.
-    pub torque_i: f64,
-    /// Torque of the force on `j` about its (shifted) centroid, N·m.
-    pub torque_j: f64,
-    /// Whether the pair is in contact this step.
-    pub active: bool,
+    /// Force (N) and torque about the centroid (N·m) on `i` (index 0) and on `j` (index 1).
+    pub ends: [(DVec2, f64); 2],
 }
 
 impl Pair {
@@ -153,6 +149,9 @@ pub struct PairContext<'a, L> {
     pub skip_separated: bool,
     /// Whether a contact's crossings are kept while they must hold.
     pub reuse_crossings: bool,
+    /// Whether to keep each contact's geometry and force in its pair (for the ECS: only at
+    /// synchronisation steps).
+    pub record: bool,
     /// Whether to compute each overlap's extent along its normal
     /// ([`ContactGeometry::penetration`]: for the ECS at synchronisations, and for a law that
     /// reads it).
@@ -242,18 +241,6 @@ pub fn evaluate<L: ContactModel>(
     c: &PairContext<L>,
     power: &mut ContactPower,
 ) -> PairOutcome {
-    let outcome = evaluate_pair(p, out, c, power);
-    out.active = p.active;
-    outcome
-}
-
-#[inline]
-fn evaluate_pair<L: ContactModel>(
-    p: &mut Pair,
-    out: &mut PairForce,
-    c: &PairContext<L>,
-    power: &mut ContactPower,
-) -> PairOutcome {
     let (i, j) = (p.i as usize, p.j as usize);
     let (bi, bj) = (&c.bodies[i], &c.bodies[j]);
     let shift = DVec2::new(current_shift(p, c.bodies, c.period), 0.0);
@@ -287,6 +274,7 @@ fn evaluate_pair<L: ContactModel>(
         p.active = false;
         p.xi = 0.0;
         p.crossings = None;
+        *out = PairForce::default();
         let circles_apart = d.length_squared() > p.reach * p.reach;
         let gap = if circles_apart { d.length() - p.reach } else { separation_lower_bound(va, vb, shift) };
         p.budget = gap - WAKE_MARGIN * p.reach;
@@ -318,11 +306,13 @@ fn evaluate_pair<L: ContactModel>(
         power.add(normal, tangential, sliding, &k, law.normal_damping, law.tangential_damping);
     }
     let f = normal * n + tangential * tan;
-    p.force = ContactForce { normal, tangential, vector: f, sliding };
     // Torques as `ForceAccumulator::add` forms them: l × F with l = point − centre.
     let (li, lj) = (g.point - bi.x, g.point - xj);
-    (out.force, out.torque_i, out.torque_j) = (f, li.x * (-f.y) - li.y * (-f.x), lj.x * f.y - lj.y * f.x);
-    p.geometry = g;
+    out.ends = [(-f, li.x * (-f.y) - li.y * (-f.x)), (f, lj.x * f.y - lj.y * f.x)];
+    if c.record {
+        p.force = ContactForce { normal, tangential, vector: f, sliding };
+        p.geometry = g;
+    }
     if g.contained {
         PairOutcome::Contained
     } else if reused {

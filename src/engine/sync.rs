@@ -14,7 +14,7 @@ use glam::DVec2;
 use std::sync::Arc;
 
 use super::bodies::{Body, FREE};
-use super::pairs::current_shift;
+use super::pairs::{PairForce, current_shift};
 use super::walls::WallState;
 use super::{Engine, neighbours};
 use crate::components::*;
@@ -350,5 +350,7 @@ impl Engine {
         }
         self.pending_contacts = ecs;
         self.contacts_pending = false;
+        // The contacts read from the ECS have no forces yet: the force slots start at zero.
+        self.pair_forces = vec![PairForce::default(); self.pairs.len()];
     }
 }

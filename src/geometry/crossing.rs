@@ -51,43 +51,53 @@ fn next(k: usize, n: usize) -> usize {
     if k + 1 == n { 0 } else { k + 1 }
 }
 
+/// Vertex count up to which [`discover`] works on 8 × 8 tables (most grains).
+const SMALL: usize = 8;
+
 /// Signed distances (unnormalised: × edge length) of the vertices of `p + sp` to the edge
 /// lines of `q + sq`, positive inside; whether each vertex is inside; its clearance (m).
-#[allow(clippy::type_complexity)]
-fn classify(
+/// Each edge's start, direction and inverse length are formed once per call, by the
+/// operations a vertex would use, so the distances are those of forming them per vertex.
+fn classify<const N: usize>(
     p: &[DVec2],
     sp: DVec2,
     q: &[DVec2],
     sq: DVec2,
-    d: &mut [[f64; MAX_CROSSING_VERTICES]; MAX_CROSSING_VERTICES],
-    inside: &mut [bool; MAX_CROSSING_VERTICES],
+    d: &mut [[f64; N]; N],
+    inside: &mut [bool; N],
 ) -> Option<f64> {
     let nq = q.len();
-    let mut inv_len = [0.0; MAX_CROSSING_VERTICES];
+    let (mut start, mut dir, mut inv_len) = ([DVec2::ZERO; N], [DVec2::ZERO; N], [0.0; N]);
     for k in 0..nq {
         let l = (q[next(k, nq)] - q[k]).length();
         if !(l > 0.0) || !l.is_finite() {
             return None;
         }
         inv_len[k] = 1.0 / l;
+        start[k] = q[k] + sq;
+        dir[k] = (q[next(k, nq)] + sq) - start[k];
     }
     let mut clearance = f64::INFINITY;
-    for (i, v) in p.iter().enumerate() {
+    for ((v, row), inside) in p.iter().zip(d.iter_mut()).zip(inside.iter_mut()) {
         let v = *v + sp;
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for k in 0..nq {
-            let e0 = q[k] + sq;
-            let e1 = q[next(k, nq)] + sq;
-            let c = cross(e1 - e0, v - e0);
-            d[i][k] = c;
-            let s = c * inv_len[k];
-            lo = lo.min(s);
-            hi = hi.max(-s);
+        let edges = start[..nq].iter().zip(&dir[..nq]).zip(&inv_len[..nq]);
+        for (out, ((e0, dir), inv_len)) in row[..nq].iter_mut().zip(edges) {
+            let c = cross(*dir, v - *e0);
+            *out = c;
+            let s = c * inv_len;
+            // As `min` and `max`, the comparisons keep the running bound for a NaN.
+            if s < lo {
+                lo = s;
+            }
+            if -s > hi {
+                hi = -s;
+            }
         }
-        inside[i] = lo >= 0.0;
+        *inside = lo >= 0.0;
         // Inside: distance to the boundary is the smallest edge distance; outside: the
         // distance to the polygon is at least the largest violation.
-        clearance = clearance.min(if inside[i] { lo } else { hi });
+        clearance = clearance.min(if *inside { lo } else { hi });
     }
     Some(clearance)
 }
@@ -95,13 +105,7 @@ fn classify(
 /// The one edge of `p` entered (`entering`) or left by the boundary crossing, found by
 /// Cyrus–Beck on the segment `p[s] → p[s+1]` against `q`: the edge of `q` with the largest
 /// entry (smallest exit) parameter.
-fn crossed_edge(
-    d: &[[f64; MAX_CROSSING_VERTICES]; MAX_CROSSING_VERTICES],
-    s: usize,
-    e: usize,
-    nq: usize,
-    entering: bool,
-) -> Option<usize> {
+fn crossed_edge<const N: usize>(d: &[[f64; N]; N], s: usize, e: usize, nq: usize, entering: bool) -> Option<usize> {
     let mut best: Option<(usize, f64)> = None;
     for k in 0..nq {
         let (d0, d1) = (d[s][k], d[e][k]);
@@ -153,9 +157,19 @@ pub fn discover(a: &[DVec2], b: &[DVec2], shift: DVec2) -> Discovery {
     if na < 3 || nb < 3 || na > MAX_CROSSING_VERTICES || nb > MAX_CROSSING_VERTICES {
         return Discovery::Other;
     }
-    let mut da = [[0.0; MAX_CROSSING_VERTICES]; MAX_CROSSING_VERTICES];
-    let mut db = [[0.0; MAX_CROSSING_VERTICES]; MAX_CROSSING_VERTICES];
-    let (mut in_a, mut in_b) = ([false; MAX_CROSSING_VERTICES], [false; MAX_CROSSING_VERTICES]);
+    if na <= SMALL && nb <= SMALL {
+        discover_in::<SMALL>(a, b, shift)
+    } else {
+        discover_in::<MAX_CROSSING_VERTICES>(a, b, shift)
+    }
+}
+
+/// [`discover`] on `N × N` tables (`N` at least both vertex counts).
+fn discover_in<const N: usize>(a: &[DVec2], b: &[DVec2], shift: DVec2) -> Discovery {
+    let (na, nb) = (a.len(), b.len());
+    let mut da = [[0.0; N]; N];
+    let mut db = [[0.0; N]; N];
+    let (mut in_a, mut in_b) = ([false; N], [false; N]);
     // da[i][k]: a's vertex i against b's edge k; db[j][k]: b's vertex j against a's edge k.
     let Some(ca) = classify(a, DVec2::ZERO, b, shift, &mut da, &mut in_a) else { return Discovery::Other };
     let Some(cb) = classify(b, shift, a, DVec2::ZERO, &mut db, &mut in_b) else { return Discovery::Other };
@@ -203,7 +217,7 @@ pub fn discover(a: &[DVec2], b: &[DVec2], shift: DVec2) -> Discovery {
 
 /// Where `a`'s edge `ka` meets the line of `b`'s edge `kb` (`b` shifted), by the clip's
 /// formula; `None` if the edge does not cross the line.
-#[inline]
+#[inline(always)]
 fn crossing_point(a: &[DVec2], ka: usize, b: &[DVec2], kb: usize, shift: DVec2) -> Option<DVec2> {
     let (p, q) = (a[ka], a[next(ka, a.len())]);
     let e0 = b[kb] + shift;
@@ -239,12 +253,17 @@ pub fn overlap_from_crossings(
         c += (prev + q) * w;
         prev = q;
     };
-    for v in a_run(a, t) {
-        add(v);
+    // a's vertices inside b, a_in + 1 ..= a_out; then b's inside a, b_out + 1 ..= b_in.
+    let (mut k, na) = (t.a_in as usize, a.len());
+    while k != t.a_out as usize {
+        k = next(k, na);
+        add(a[k]);
     }
     add(x_out);
-    for v in b_run(b, shift, t) {
-        add(v);
+    let (mut k, nb) = (t.b_out as usize, b.len());
+    while k != t.b_in as usize {
+        k = next(k, nb);
+        add(b[k] + shift);
     }
     add(x_in);
     let area = 0.5 * a2;
