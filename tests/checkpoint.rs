@@ -123,13 +123,19 @@ fn a_finished_run_extended_equals_the_run_to_the_larger_strain() {
     assert_same_files(reference, &dir);
 }
 
+/// A run stopped a third of the way through its shear phase (the source of the branches).
+fn stopped_at_a_third(name: &str) -> PathBuf {
+    let third = straight().0.steps / 3;
+    let dir = tmp(name);
+    let mut run = ShearRun::new(&config(STRAIN), &packing(), &dir, false).unwrap();
+    run.execute(&|r| matches!(r.stage, Phase::Shearing { steps } if steps >= third)).unwrap();
+    dir
+}
+
 #[test]
 fn a_branch_with_unchanged_options_continues_the_series_exactly() {
     let (o, _) = straight();
-    let dir = tmp("branch-source");
-    let mut run = ShearRun::new(&config(STRAIN), &packing(), &dir, false).unwrap();
-    let third = o.steps / 3;
-    run.execute(&|r| matches!(r.stage, Phase::Shearing { steps } if steps >= third)).unwrap();
+    let dir = stopped_at_a_third("branch-source");
     let saved = ShearCheckpoint::load(&dir.join(FILE_NAME)).unwrap();
     let at = saved.run.samples.last().unwrap()[0];
     let branch_dir = tmp("branch");
@@ -156,11 +162,7 @@ fn a_branch_with_unchanged_options_continues_the_series_exactly() {
 /// (its steps count from the branch point, not from γ = 0), with the same files.
 #[test]
 fn a_branch_stopped_and_resumed_ends_at_its_strain_like_the_straight_branch() {
-    let (o, _) = straight();
-    let dir = tmp("branch-resume-source");
-    let mut run = ShearRun::new(&config(STRAIN), &packing(), &dir, false).unwrap();
-    let third = o.steps / 3;
-    run.execute(&|r| matches!(r.stage, Phase::Shearing { steps } if steps >= third)).unwrap();
+    let dir = stopped_at_a_third("branch-resume-source");
     let source = dir.join(FILE_NAME);
     let reference = tmp("branch-straight");
     let b = ShearRun::branch(&source, &config(STRAIN), &reference, false).unwrap().execute(&|_| false).unwrap();
