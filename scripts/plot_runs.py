@@ -32,8 +32,9 @@ a figure with nothing to draw is not written.
 --window LO HI compares runs of different lengths over one window (the seeds study: seed 1
 is a campaign run to γ = 35, seeds 2 and 3 runs to γ = 10): every series is cut at γ = HI, the
 steady rows are those with LO ≤ γ ≤ HI, and table.md's means ± block errors are computed from
-series.csv over that window exactly as summary.json's are (10 equal consecutive blocks, the
-remainder left out of the error; angles as axial means). Columns that only the run's own
+series.csv over that window by the Rust statistics that write summary.json's (polydem's
+Run.steady_state: 10 equal consecutive blocks, the remainder left out of the error; angles as
+axial means). The run files are read by the polydem package (`pip install ./python`). Columns that only the run's own
 window gives (the band and the rotation per unit strain, from summary.json and profile.csv) read
 "—" for a run whose steady window is not LO–HI, and the end-state rows of Fig 12 and 15 are
 left out for a run cut at HI. Runs labelled NAME-K (K = 1, 2, …) form a group: table.md then
@@ -80,7 +81,6 @@ series row) through the cell centre.
 """
 
 import argparse
-import csv
 import json
 import os
 import tomllib
@@ -90,6 +90,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import polydem  # noqa: E402  (pip install ./python)
 from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
 
 
@@ -108,15 +109,36 @@ def note(msg):
 # ---------------------------------------------------------------- reading
 
 
+# A run's files, read by the polydem package (polydem.load_run), by file name.
+FILES = {
+    "series.csv": lambda run: run.series,
+    "layers.csv": lambda run: run.layers,
+    "contacts_start.csv": lambda run: run.contacts("start"),
+    "contacts_end.csv": lambda run: run.contacts("end"),
+    "profile.csv": lambda run: run.profile,
+    "rotation_pdf.csv": lambda run: run.distributions["rotation_pdf"],
+    "polar_branch.csv": lambda run: run.distributions["polar_branch"],
+    "polar_orientation.csv": lambda run: run.distributions["polar_orientation"],
+}
+LOADED = {}
+
+
+def loaded(directory):
+    """polydem.load_run(directory), once per directory."""
+    if directory not in LOADED:
+        LOADED[directory] = polydem.load_run(directory)
+    return LOADED[directory]
+
+
 def read_csv(path):
-    """Columns of a CSV as float arrays; {} if the file is absent or has no rows."""
+    """Columns of one of a run's CSV files as float arrays; {} if it is absent or has no rows."""
+    directory, name = os.path.split(path)
     if not os.path.exists(path):
         return {}
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
+    df = FILES[name](loaded(directory))
+    if df is None or len(df) == 0:
         return {}
-    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    return {k: df[k].to_numpy(dtype=float) for k in df.columns}
 
 
 def read_json(path):
@@ -783,34 +805,10 @@ def layer_tables(runs):
 # ---------------------------------------------------------------- table
 
 
-BLOCKS = 10  # blocks of the block-averaged standard error, as in summary.json
-
-
-def block_error(x):
-    """Block-averaged standard error of the mean of x (summary.json's: BLOCKS equal
-    consecutive blocks, the remainder left out), NaN with fewer samples than blocks."""
-    if len(x) < BLOCKS:
-        return float("nan")
-    size = len(x) // BLOCKS
-    b = x[: size * BLOCKS].reshape(BLOCKS, size).mean(axis=1)
-    return float(np.sqrt(((b - b.mean()) ** 2).sum() / (BLOCKS * (BLOCKS - 1))))
-
-
 def window_stats(r):
-    """{column: {"mean", "error"}} over the --window rows of series.csv, computed as
-    summary.json's steady_state is (angles: axial mean, unwrapped around it for the error)."""
-    rows = r.steady_rows()
-    out = {}
-    for key, col in r.series.items():
-        x = col[rows]
-        if len(x) == 0:
-            continue
-        if key.startswith("theta"):
-            m, x = axial_unwrapped(x)
-        else:
-            m = float(x.mean())
-        out[key] = {"mean": m, "error": block_error(x)}
-    return out
+    """{column: {"mean", "error", "samples"}} over the --window rows of series.csv, by the
+    Rust statistics that write summary.json's steady_state (polydem's Run.steady_state)."""
+    return loaded(r.path).steady_state(from_strain=WINDOW[0], to_strain=WINDOW[1] + 1e-9)
 
 
 def group_lines(runs, stats, cols):

@@ -27,20 +27,9 @@ fn packing() -> Packing {
     crate::common::shrunk_tessellation(200, 20.0, 10.0, 4, 0.9)
 }
 
-/// Fast dense flow of the small cell, sampled every 20 steps, short settle.
+/// Fast dense flow of the small cell ([`crate::common::fast_small_shear`]), ten grains tracked.
 fn config(strain: f64) -> ShearConfig {
-    ShearConfig {
-        velocity: 1.6,
-        strain,
-        steady_from: 0.0,
-        every: 20,
-        settle_steps: 2000,
-        threads: 1,
-        checkpoint_every: 0.0,
-        profile_increment: 0.01,
-        track: 10,
-        ..ShearConfig::default()
-    }
+    ShearConfig { track: 10, ..crate::common::fast_small_shear(strain) }
 }
 
 const STRAIN: f64 = 0.03;

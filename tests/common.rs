@@ -128,3 +128,19 @@ pub fn summary_less_wall_time(dir: &std::path::Path) -> serde_json::Value {
     m.remove("particle_steps_per_second");
     v
 }
+
+/// Fast dense flow of a small cell to `strain`: v = 1.6 m/s, sampled every 20 steps, a short
+/// settle, one thread, no timed checkpoints, rotation increments of 0.01.
+pub fn fast_small_shear(strain: f64) -> polydem::shear::ShearConfig {
+    polydem::shear::ShearConfig {
+        velocity: 1.6,
+        strain,
+        steady_from: 0.0,
+        every: 20,
+        settle_steps: 2000,
+        threads: 1,
+        checkpoint_every: 0.0,
+        profile_increment: 0.01,
+        ..polydem::shear::ShearConfig::default()
+    }
+}

@@ -28,6 +28,7 @@ mod preparation;
 #[cfg(feature = "rerun")]
 mod record;
 mod referee;
+mod run_control;
 mod run_lock;
 mod sample;
 mod schedule;

@@ -92,52 +92,13 @@ pub fn check_lattice(a: &GenerateArgs) -> Result<(usize, usize), String> {
 
 /// Run `polydem generate`.
 pub fn run(a: &GenerateArgs) -> ExitCode {
-    if !a.orientation.stretches() && a.aspect != 1.0 {
-        eprintln!(
-            "error: --aspect {} needs --orientation H, V, HR or VR ({} grains are not stretched)",
-            a.aspect, a.orientation
-        );
-        return ExitCode::from(2);
-    }
-    if let Err(e) = check_lattice(a) {
-        eprintln!("error: {e}");
-        return ExitCode::from(2);
-    }
-    if let Some(note) = box_aspect_note(a.particles as usize, a.width / a.height, a.aspect, a.orientation) {
-        eprintln!("{note}");
-    }
-    let lp = LooseParams {
-        tessellation: TessellationParams {
-            n_grains: a.particles as usize,
-            width_d: a.width,
-            height_d: a.height,
-            mean_diameter: a.diameter,
-            seed: a.seed,
-            ..TessellationParams::default()
-        },
-        aspect: a.aspect,
-        orientation: a.orientation,
-        spread: a.spread,
-    };
-    let cp = CompressParams {
-        pressure: a.pressure,
-        material: Material { friction: a.friction, ..Material::default() },
-        threads: a.threads as usize,
-        stop: StopCriterion { max_steps: a.max_steps, ..StopCriterion::default() },
-        progress: !a.quiet,
-        agitation: a.agitation.map(Agitation::to),
-        hold_rotations: a.hold_rotations,
-        ..CompressParams::default()
-    };
     // SIGINT, SIGTERM, SIGHUP stop the compression at its next check, nothing written (exit 3).
     crate::shear::run::install_interrupt_handler();
-    let g = match generate(&lp, &cp) {
+    let g = match make(a) {
         Ok(g) => g,
-        Err(e) => {
-            eprintln!("error: {e}");
-            let interrupted =
-                matches!(e, crate::compression::GenerateError::Compress(CompressError::Interrupted { .. }));
-            return ExitCode::from(if interrupted { crate::signals::EXIT_INTERRUPTED } else { 1 });
+        Err(GenerateFailure { message, exit }) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(exit);
         }
     };
     if let Err(e) = g.packing.write(&a.out) {
@@ -210,4 +171,57 @@ pub fn run(a: &GenerateArgs) -> ExitCode {
         None => println!("end E_kin/(N p d²) {:.2e}, elastic {:.2e} (frictionless to the end)", k.kinetic, k.elastic),
     }
     ExitCode::SUCCESS
+}
+
+/// Why [`make`] made no sample: the message and the exit code of `polydem generate`.
+#[derive(Debug)]
+pub struct GenerateFailure {
+    /// What went wrong.
+    pub message: String,
+    /// 2 for bad options, 3 when a stop request ended the compression, 1 otherwise.
+    pub exit: u8,
+}
+
+/// The sample of `a` (loose sample, compression), as `polydem generate` makes it before it
+/// writes anything; `a.out` and `a.svg` are not used.
+pub fn make(a: &GenerateArgs) -> Result<crate::compression::Generated, GenerateFailure> {
+    let bad = |message: String| GenerateFailure { message, exit: crate::signals::EXIT_BAD_INPUT };
+    if !a.orientation.stretches() && a.aspect != 1.0 {
+        return Err(bad(format!(
+            "--aspect {} needs --orientation H, V, HR or VR ({} grains are not stretched)",
+            a.aspect, a.orientation
+        )));
+    }
+    check_lattice(a).map_err(bad)?;
+    if let Some(note) = box_aspect_note(a.particles as usize, a.width / a.height, a.aspect, a.orientation) {
+        eprintln!("{note}");
+    }
+    let lp = LooseParams {
+        tessellation: TessellationParams {
+            n_grains: a.particles as usize,
+            width_d: a.width,
+            height_d: a.height,
+            mean_diameter: a.diameter,
+            seed: a.seed,
+            ..TessellationParams::default()
+        },
+        aspect: a.aspect,
+        orientation: a.orientation,
+        spread: a.spread,
+    };
+    let cp = CompressParams {
+        pressure: a.pressure,
+        material: Material { friction: a.friction, ..Material::default() },
+        threads: a.threads as usize,
+        stop: StopCriterion { max_steps: a.max_steps, ..StopCriterion::default() },
+        progress: !a.quiet,
+        agitation: a.agitation.map(Agitation::to),
+        hold_rotations: a.hold_rotations,
+        ..CompressParams::default()
+    };
+    generate(&lp, &cp).map_err(|e| {
+        let interrupted = matches!(e, crate::compression::GenerateError::Compress(CompressError::Interrupted { .. }));
+        let exit = if interrupted { crate::signals::EXIT_INTERRUPTED } else { crate::signals::EXIT_RUN_ERROR };
+        GenerateFailure { message: e.to_string(), exit }
+    })
 }

@@ -137,6 +137,10 @@ pub struct ShearArgs {
     /// Write ParaView files into this directory: a .vtp per frame and polydem.pvd.
     #[arg(long, value_name = "DIR")]
     pub vtk: Option<PathBuf>,
+    /// Write the contact network and the grain state as Parquet files into OUT/snapshots/
+    /// every N steps, rounded to a multiple of --every [default 0: none].
+    #[arg(long, value_name = "N")]
+    pub snapshots_every: Option<u64>,
 }
 
 /// The configuration: defaults, then the file, then the flags.
@@ -157,7 +161,7 @@ pub fn resolve_onto(mut cfg: ShearConfig, args: &ShearArgs) -> Result<ShearConfi
         ($($f:ident),*) => { $( if let Some(v) = args.$f.clone() { cfg.$f = v; } )* };
     }
     take!(particles, width, height, aspect, seed, velocity, strain, pressure, friction, threads, every, agitation);
-    take!(rrd_every, profile_increment, background_damping, checkpoint_every, track);
+    take!(rrd_every, profile_increment, background_damping, checkpoint_every, track, snapshots_every);
     if let Some(o) = args.orientation {
         cfg.orientation = o.to_string();
     }
@@ -212,10 +216,18 @@ pub fn resolve_onto(mut cfg: ShearConfig, args: &ShearArgs) -> Result<ShearConfi
 
 /// Run `polydem shear`: how it ended, or why it could not run.
 pub fn run(args: ShearArgs) -> Result<RunEnding, Failure> {
-    if let Some(from) = &args.from {
-        return branch(from, &args);
-    }
-    let cfg = resolve(&args).map_err(Failure::Input)?;
+    let mut run = match &args.from {
+        Some(from) => branch(from, &args)?,
+        None => open(resolve(&args).map_err(Failure::Input)?, &args)?,
+    };
+    crate::shear::run::install_interrupt_handler();
+    finish(&mut run)
+}
+
+/// A new run of `cfg` (resolved) in `args.out`, ready to execute: the packing read or
+/// generated, the output directory checked and locked, nothing run yet. What `polydem
+/// shear` does before its first step (without installing its signal handler).
+pub fn open(cfg: ShearConfig, args: &ShearArgs) -> Result<ShearRun, Failure> {
     // Nothing is created before the input is known to be good (but a sample is generated
     // only once the output directory is known to take it).
     let prepare = || {
@@ -248,14 +260,13 @@ pub fn run(args: ShearArgs) -> Result<RunEnding, Failure> {
     for w in warnings {
         eprintln!("warning: {w}");
     }
-    crate::shear::run::install_interrupt_handler();
-    let mut run = ShearRun::new(&cfg, &packing, &args.out, !args.quiet).map_err(input_or_run)?;
+    let run = ShearRun::new(&cfg, &packing, &args.out, !args.quiet).map_err(input_or_run)?;
     drop(held); // the run holds the lock now
-    finish(&mut run)
+    Ok(run)
 }
 
-/// `polydem shear --from CHECKPOINT`.
-fn branch(from: &std::path::Path, args: &ShearArgs) -> Result<RunEnding, Failure> {
+/// `polydem shear --from CHECKPOINT`: the branch, ready to execute.
+pub fn branch(from: &std::path::Path, args: &ShearArgs) -> Result<ShearRun, Failure> {
     if args.config.is_some() || args.packing.is_some() {
         return Err(Failure::Input(
             "--from takes the sample and configuration of the checkpoint; change options with flags, not --config or \
@@ -287,9 +298,7 @@ fn branch(from: &std::path::Path, args: &ShearArgs) -> Result<RunEnding, Failure
     for w in warnings {
         eprintln!("warning: {w}");
     }
-    crate::shear::run::install_interrupt_handler();
-    let mut run = ShearRun::branch(from, &cfg, &args.out, !args.quiet).map_err(input_or_run)?;
-    finish(&mut run)
+    ShearRun::branch(from, &cfg, &args.out, !args.quiet).map_err(input_or_run)
 }
 
 /// The lock of the output directory ([`crate::run_lock`]) if it is a directory (the output

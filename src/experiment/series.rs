@@ -146,7 +146,8 @@ impl LatestRow {
 }
 
 /// Writes a series as CSV: a header of column names, then one row per line, flushed per
-/// row. Step columns are integers, the others `{:.10e}`.
+/// row. Step columns are integers, the others the shortest
+/// text that reads back to the same f64 (`{:e}`).
 pub struct CsvWriter {
     out: std::io::BufWriter<std::fs::File>,
     kinds: Vec<ColumnKind>,
@@ -171,7 +172,7 @@ impl CsvWriter {
             }
             match self.kinds.get(k) {
                 Some(ColumnKind::Step) => line.push_str(&format!("{}", *x as u64)),
-                _ => line.push_str(&format!("{x:.10e}")),
+                _ => line.push_str(&format!("{x:e}")),
             }
         }
         writeln!(self.out, "{line}")?;

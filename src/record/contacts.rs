@@ -112,8 +112,8 @@ pub fn contact_rows(world: &World) -> Vec<ContactRow> {
     rows
 }
 
-/// Write the world's contacts to `path` (CSV, header [`CONTACT_COLUMNS`], numbers to ten
-/// significant digits); the number of contacts written.
+/// Write the world's contacts to `path` (CSV, header [`CONTACT_COLUMNS`], numbers as the
+/// shortest text that reads back to the same f64); the number of contacts written.
 pub fn write_contacts(world: &World, path: &Path) -> std::io::Result<usize> {
     let rows = contact_rows(world);
     let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
@@ -131,7 +131,7 @@ pub fn write_contacts(world: &World, path: &Path) -> std::io::Result<usize> {
             r.force_normal,
             r.force_tangential,
         ];
-        let reals: Vec<String> = reals.iter().map(|x| format!("{x:.9e}")).collect();
+        let reals: Vec<String> = reals.iter().map(|x| format!("{x:e}")).collect();
         writeln!(
             out,
             "{},{},{},{},{},{}",

@@ -1,6 +1,7 @@
 //! Recordings of a run: a Rerun `.rrd` stream ([`rrd`], behind the default-on `rerun`
 //! feature) and ParaView `.vtp`/`.pvd` files ([`vtk`]); and, as a plain file, the contact
-//! network of one step ([`contacts`]: one CSV row a contact, for force-chain pictures).
+//! network of one step ([`contacts`]: one CSV row a contact, for force-chain pictures), and
+//! snapshots of the contact network and the grain state as Parquet files ([`snapshots`]).
 //!
 //! Both follow the same pattern (architecture pattern 5): [`RecordPlugin`] adds their systems
 //! to `OutputSystems::Record`, each gated by `resource_exists` on its writer resource, so a run
@@ -29,6 +30,7 @@ pub mod frame;
 pub mod hook;
 #[cfg(feature = "rerun")]
 pub mod rrd;
+pub mod snapshots;
 pub mod vtk;
 
 pub use contacts::{ContactRow, contact_rows, write_contacts};

@@ -138,6 +138,10 @@ pub struct ShearConfig {
     pub rrd_forces: String,
     /// Write ParaView files (`.vtp` per frame, `polydem.pvd`) into this directory.
     pub vtk: Option<PathBuf>,
+    /// Snapshot interval of the contact network and the grain state as Parquet files in
+    /// `OUT/snapshots/` (`crate::record::snapshots`), steps, rounded to a multiple of the
+    /// sampling interval `every`; 0: none.
+    pub snapshots_every: u64,
 }
 
 impl Default for ShearConfig {
@@ -190,6 +194,7 @@ impl Default for ShearConfig {
             rrd_colour: "rotation".into(),
             rrd_forces: "all".into(),
             vtk: None,
+            snapshots_every: 0,
         }
     }
 }
@@ -211,7 +216,7 @@ fn check(ok: bool, key: &'static str, value: impl ToString, allowed: impl Into<S
 }
 
 /// Every key of the TOML file (the fields of [`ShearConfig`], in order).
-pub const KEYS: [&str; 46] = [
+pub const KEYS: [&str; 47] = [
     "particles",
     "width",
     "height",
@@ -258,6 +263,7 @@ pub const KEYS: [&str; 46] = [
     "rrd_colour",
     "rrd_forces",
     "vtk",
+    "snapshots_every",
 ];
 
 /// Levenshtein distance between `a` and `b` (characters).
@@ -306,7 +312,7 @@ fn show_toml(v: &toml::Value) -> String {
 fn expected_type(key: &str) -> &'static str {
     match key {
         "particles" | "threads" | "layers" | "track" => "a non-negative integer",
-        "seed" | "every" | "settle_steps" | "rrd_every" => "a non-negative integer",
+        "seed" | "every" | "settle_steps" | "rrd_every" | "snapshots_every" => "a non-negative integer",
         "integrator" => "\"gear\" or \"verlet\"",
         "orientation" | "rrd_colour" | "rrd_forces" => "a string",
         "packing" | "rrd" | "vtk" => "a string (a path)",

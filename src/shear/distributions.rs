@@ -18,7 +18,7 @@ pub fn write_polar(dir: &Path, initial: &PolarDistributions, last: &PolarDistrib
         let d0 = init.density();
         for k in 0..d0.len() {
             let s = steady.get(k).copied().unwrap_or(f64::NAN);
-            writeln!(f, "{},{},{:.8e},{:.8e}", edges[k], edges[k + 1], d0[k], s)?;
+            writeln!(f, "{},{},{:e},{:e}", edges[k], edges[k + 1], d0[k], s)?;
         }
         f.flush()
     };
@@ -33,7 +33,7 @@ pub fn write_rotation_pdf(dir: &Path, r: &RotationDistribution) -> std::io::Resu
     writeln!(f, "bin_start_rad,bin_end_rad,density")?;
     let d = r.pdf.density();
     for k in 0..d.len() {
-        writeln!(f, "{:.8e},{:.8e},{:.8e}", r.pdf.edges[k], r.pdf.edges[k + 1], d[k])?;
+        writeln!(f, "{:e},{:e},{:e}", r.pdf.edges[k], r.pdf.edges[k + 1], d[k])?;
     }
     f.flush()
 }
@@ -47,7 +47,7 @@ pub fn write_profile(dir: &Path, lr: &LayerRotation) -> std::io::Result<Option<B
     writeln!(f, "layer,y_rel,rotation_per_strain,signed_rotation_per_strain")?;
     let (y, abs, signed) = (lr.profile.y_rel(), lr.profile.mean_abs(), lr.profile.mean());
     for k in 0..abs.len() {
-        writeln!(f, "{k},{:.6},{:.8e},{:.8e}", y[k], abs[k], signed[k])?;
+        writeln!(f, "{k},{:e},{:e},{:e}", y[k], abs[k], signed[k])?;
     }
     f.flush()?;
     Ok(if lr.profile.increments > 0 { lr.profile.band_width() } else { None })

@@ -47,7 +47,11 @@ pub fn measure_layers(
     let dy = layers.height() / layers.n as f64;
     let mut solid = vec![0.0; layers.n];
     if dy > 0.0 {
-        for k in 0..table.len() {
+        // In id order: the storage order of a resumed run is not the straight run's, and the
+        // sums must not depend on it.
+        let mut by_id: Vec<usize> = (0..table.len()).collect();
+        by_id.sort_unstable_by_key(|&k| table.id[k]);
+        for k in by_id {
             let (lo, hi) = (table.aabb_min[k].y, table.aabb_max[k].y);
             let (a, b) = (((lo - yb) / dy).floor(), ((hi - yb) / dy).floor());
             if b < 0.0 || a >= layers.n as f64 {
@@ -115,7 +119,7 @@ impl LayersWriter {
         for (k, l) in s.samples.iter().enumerate() {
             writeln!(
                 self.out,
-                "{step},{strain:.10e},{k},{:.6},{:.10e},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.6},{:.10e},{:.6},{:.10e}",
+                "{step},{strain:e},{k},{:e},{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
                 l.y_rel,
                 s.y.get(k).copied().unwrap_or(f64::NAN),
                 l.grains,

@@ -15,6 +15,7 @@
 //! * [`run`]: the driver (settling, shearing, progress, signals, checkpoints, output files);
 //! * [`outcome`]: how a run ended, what it measured, `summary.json`;
 //! * [`checkpoint`]: the run's checkpoint (state, accumulators, stage);
+//! * [`control`]: pausing, continuing and extending a run from a program; its chunk runner;
 //! * [`resume`]: resuming, extending and branching runs; the end state as a packing;
 //! * [`guard`]: the blow-up guard.
 //! * [`output`]: the output directory, checked before the run (writable, not another run's);
@@ -22,6 +23,7 @@
 pub mod band_stats;
 pub mod checkpoint;
 pub mod config;
+pub mod control;
 pub mod distributions;
 pub mod guard;
 pub mod lateral;

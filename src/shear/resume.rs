@@ -25,7 +25,7 @@ use crate::prelude::*;
 /// Keys of the configuration a branch may change. Every other key must equal the
 /// checkpoint's: they describe the sample, the walls or the contact law the saved state was
 /// made with.
-pub const BRANCH_KEYS: [&str; 19] = [
+pub const BRANCH_KEYS: [&str; 20] = [
     "velocity",
     "strain",
     "steady_from",
@@ -45,6 +45,7 @@ pub const BRANCH_KEYS: [&str; 19] = [
     "rrd_every",
     "rrd_colour",
     "rrd_forces",
+    "snapshots_every",
 ];
 
 /// Options of `polydem resume`.
@@ -130,18 +131,9 @@ impl ShearRun {
             _ => {}
         }
         record.ending = None;
-        if let Phase::Shearing { .. } = record.stage {
-            // The steps count from the record's origin (a branch's from its start), and the
-            // end strain may have been raised.
-            let dt = f64::from_bits(ck.sim.dt);
-            let origin = record.origin(ck.config.strain, record.h0, config.velocity, dt);
-            record.origin_strain = Some(origin);
-            record.total = if config.strain == ck.config.strain {
-                record.total
-            } else {
-                shear_steps(config.strain - origin, record.h0, config.velocity, dt)
-            };
-        }
+        // The steps count from the record's origin (a branch's from its start), and the end
+        // strain may have been raised.
+        super::control::set_end_strain(&mut record, &ck.config, &config, f64::from_bits(ck.sim.dt));
         let mut state = ck.sim.clone();
         state.threads = config.threads;
         let mut ck = ck;

@@ -38,6 +38,7 @@ use crate::measure::energy::{ENERGY_COLUMNS, EnergyLedger};
 
 use super::checkpoint::{FILE_NAME, Phase, RunRecord, ShearCheckpoint};
 use super::config::ShearConfig;
+use super::control::ChunkStage;
 use super::distributions::{write_polar, write_profile, write_rotation_pdf};
 use super::layers::{LayerSeries, LayersWriter};
 use super::measure::{MacroSample, ShearGeometry, layer_heights};
@@ -142,6 +143,10 @@ pub struct ShearRun {
     pub(super) layers: Option<LayersWriter>,
     energy: Option<CsvWriter>,
     pub(super) tracks: Option<super::tracks::Tracks>,
+    /// Where the next `execute` pauses ([`super::control`]).
+    pub(super) pause: Option<super::control::Pause>,
+    /// Runs the chunks of steps instead of `Simulation::run` ([`super::control`]).
+    pub(super) chunk_runner: Option<super::control::ChunkRunner>,
     /// The lock of `out`, held for the run's life.
     _lock: crate::run_lock::RunLock,
     session: Instant,
@@ -189,6 +194,8 @@ impl ShearRun {
             layers: None,
             energy: None,
             tracks: None,
+            pause: None,
+            chunk_runner: None,
             session: Instant::now(),
             last_checkpoint: Instant::now(),
             failure: None,
@@ -202,7 +209,8 @@ impl ShearRun {
         ShearCheckpoint::capture(&self.config, &mut self.cell, &record)
     }
 
-    fn save_checkpoint(&mut self) -> Result<(), RunError> {
+    /// Write the checkpoint of the run now into its directory (`checkpoint.cbor`).
+    pub fn save_checkpoint(&mut self) -> Result<(), RunError> {
         let path = self.out.join(FILE_NAME);
         self.checkpoint().save(&path).map_err(|e| RunError::Checkpoint(e.to_string()))?;
         self.last_checkpoint = Instant::now();
@@ -216,14 +224,26 @@ impl ShearRun {
 
     /// A stage's checks of this run: the blow-up guard ([`super::guard`]) before the step's
     /// own diagnostics, and progress on stderr.
-    fn stage(&self, name: &str, check_every: u64, max_steps: u64, done: u64, grains: usize) -> Stage<'static> {
+    fn stage(
+        &self,
+        name: &str,
+        (check_every, max_steps, done): (u64, u64, u64),
+        grains: usize,
+        part: ChunkStage,
+    ) -> Stage<'static> {
         let (config, d) = (self.config.clone(), self.cell.geometry.mean_diameter);
-        Stage::new(name)
+        let stage = Stage::new(name)
             .check_every(check_every)
             .max_steps(max_steps)
             .from_step(done)
             .progress(self.progress, grains)
-            .fail_when(move |sim| super::guard::check(sim, d, &config).map(|b| b.to_string()))
+            .fail_when(move |sim| super::guard::check(sim, d, &config).map(|b| b.to_string()));
+        match self.chunk_runner.clone() {
+            Some(runner) => {
+                stage.chunks_with(move |sim, k| (runner.lock().unwrap_or_else(|e| e.into_inner()))(sim, k, part))
+            }
+            None => stage,
+        }
     }
 
     /// A stop request ended `stage` at `at`: the record takes its steps. Stopped between two
@@ -233,6 +253,15 @@ impl ShearRun {
         if !stage.at_check()
             && let Some(what) = stage.failure(&mut self.cell.sim)
         {
+            self.report_failure(what);
+            return RunEnding::Failed;
+        }
+        RunEnding::Interrupted
+    }
+
+    /// The stage reached the pause ([`super::control`]): checked, then ended as a stop would.
+    fn paused(&mut self, stage: &mut Stage) -> RunEnding {
+        if let Some(what) = stage.failure(&mut self.cell.sim) {
             self.report_failure(what);
             return RunEnding::Failed;
         }
@@ -289,7 +318,8 @@ impl ShearRun {
         }
         settle::damp(&mut self.cell, &config);
         // Checks every 100 steps, up to the first multiple of 100 at or beyond settle_steps.
-        let mut stage = self.stage("settling", 100, config.settle_steps.div_ceil(100) * 100, steps, grains);
+        let plan = (100, config.settle_steps.div_ceil(100) * 100, steps);
+        let mut stage = self.stage("settling", plan, grains, ChunkStage::Settling);
         let mut steps = steps;
         loop {
             if steps < config.settle_steps && stop(&self.record) {
@@ -412,6 +442,8 @@ impl ShearRun {
         let Phase::Shearing { steps } = self.record.stage else { unreachable!("shear() runs after the settle") };
         let (total, every) = (self.record.total, self.record.every);
         if self.record_frames {
+            // One recording per run: an `execute` that continues a paused run does not restart it.
+            self.record_frames = false;
             let request = super::recording::request(&self.config, &mut self.cell.sim.world, total, every);
             crate::record::start(&request, &mut self.cell.sim.world).map_err(RunError::Record)?;
             if self.progress && (request.rrd.is_some() || request.vtk.is_some()) {
@@ -427,7 +459,9 @@ impl ShearRun {
         // Checks on the measurement grid (steps of the clock that complete a multiple of
         // `every`): each sample is recorded in the step it was measured in.
         let clock_at_start = self.cell.sim.clock().step - steps;
-        let mut stage = self.stage("shear", every, total, steps, grains).align(clock_at_start);
+        let pause = self.pause_step(steps, total);
+        let part = ChunkStage::Shearing { clock_at_start };
+        let mut stage = self.stage("shear", (every, pause, steps), grains, part).align(clock_at_start);
         let shear_start = Instant::now();
         let time_before = self.record.shear_time;
         loop {
@@ -442,6 +476,7 @@ impl ShearRun {
                 Advance::Ended(end) => {
                     return Ok(match end.ending {
                         Ending::Interrupted(_) => self.stopped(&mut stage, Phase::Shearing { steps }),
+                        _ if steps < total => self.paused(&mut stage),
                         _ => RunEnding::Completed,
                     });
                 }
@@ -492,6 +527,7 @@ impl ShearRun {
             let path = self.out.join("tracks.csv");
             io(&path, t.push(&mut self.cell.sim.world, s.step, s.strain))?;
         }
+        self.snapshot(&s)?;
         if self.record.initial_polar.is_none() {
             self.record.initial_polar = Some(self.cell.sim.world.resource::<PolarDistributions>().clone());
         }
@@ -505,6 +541,26 @@ impl ShearRun {
             p.orientation_average.add(&o);
         }
         Ok(Some(s))
+    }
+
+    /// The Parquet snapshots of this sample, when `snapshots_every` makes it due.
+    fn snapshot(&mut self, s: &MacroSample) -> Result<(), RunError> {
+        let n = self.config.snapshots_every;
+        if n == 0
+            || !crate::record::frame_due(s.step, crate::record::frame_interval(n, self.record.total, self.record.every))
+        {
+            return Ok(());
+        }
+        let width = self.cell.sim.world.resource::<ShearGeometry>().width;
+        let at = crate::record::snapshots::SnapshotAt {
+            step: s.step,
+            time: s.time,
+            strain: s.strain,
+            stress_area: width * s.stress_height,
+        };
+        let dir = crate::record::snapshots::directory(&self.out);
+        let walls = [self.cell.bottom, self.cell.top];
+        io(&dir, crate::record::snapshots::write_snapshot(&mut self.cell.sim.world, walls, &at, &dir)).map(|_| ())
     }
 
     /// Close the recordings, write the distributions, the summary, the end packing and the

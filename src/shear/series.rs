@@ -128,18 +128,18 @@ pub fn row(m: &MacroSample, micro: &MicroTensors) -> Row {
 /// The columns as the experiment layer names them: `step` and `time` first, the
 /// `theta_*` directions axial.
 pub fn columns() -> Vec<Column> {
-    COLUMNS
-        .iter()
-        .map(|(name, unit)| {
-            let kind = match *name {
-                "step" => ColumnKind::Step,
-                "time" => ColumnKind::Time,
-                n if n.starts_with("theta_") => ColumnKind::Axial,
-                _ => ColumnKind::Value,
-            };
-            Column::new(name, unit, kind)
-        })
-        .collect()
+    COLUMNS.iter().map(|(name, unit)| Column::new(name, unit, kind_of(name))).collect()
+}
+
+/// The kind of a shear-series column by its name: `step` and `time` first, the `theta_*`
+/// directions axial, every other column a value (also for the columns of older runs' files).
+pub fn kind_of(name: &str) -> ColumnKind {
+    match name {
+        "step" => ColumnKind::Step,
+        "time" => ColumnKind::Time,
+        n if n.starts_with("theta_") => ColumnKind::Axial,
+        _ => ColumnKind::Value,
+    }
 }
 
 /// The shear run's series: [`row`] of the world's [`MacroSample`] and [`MicroTensors`].
