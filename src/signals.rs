@@ -45,6 +45,27 @@ pub fn install() -> Result<(), String> {
     Ok(())
 }
 
+/// Run `f` with SIGINT, SIGTERM and SIGHUP requesting a clean stop, as [`install`] makes
+/// them, and remove those handlers afterwards: for a host with signal handlers of its own
+/// (the Python package), which still run when a signal arrives (they are chained).
+pub fn during<T>(f: impl FnOnce() -> T) -> T {
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        let ids: Vec<_> = [SIGINT, SIGTERM, SIGHUP]
+            .into_iter()
+            .filter_map(|sig| signal_hook::flag::register_usize(sig, Arc::clone(flag()), sig as usize).ok())
+            .collect();
+        let out = f();
+        for id in ids {
+            signal_hook::low_level::unregister(id);
+        }
+        out
+    }
+    #[cfg(not(unix))]
+    f()
+}
+
 /// The signal that requested a stop, if any.
 pub fn stop_requested() -> Option<i32> {
     match flag().load(Ordering::SeqCst) {

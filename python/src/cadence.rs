@@ -15,9 +15,10 @@ use std::cell::Cell;
 use std::rc::Rc;
 use std::sync::{Arc, Mutex};
 
+use polydem::experiment::BoxWalls;
 use polydem::shear::control::{ChunkRunner, ChunkStage};
 use polydem::simulation::Simulation;
-use pyo3::exceptions::PyRuntimeError;
+use pyo3::exceptions::{PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -40,72 +41,111 @@ pub struct Shared {
     pub error: Option<PyErr>,
 }
 
-/// The chunk runner of one `run` call.
+/// What a view looks at: a shear cell (its two walls) or a wall box (its four).
+#[derive(Clone, Copy, Debug)]
+pub enum Kind {
+    /// The shear cell.
+    Shear(Walls),
+    /// A box of four walls.
+    Box(BoxWalls),
+}
+
+/// The chunk runner of one shear `run` call.
 pub fn runner(shared: Arc<Mutex<Shared>>, walls: Walls) -> ChunkRunner {
     Arc::new(Mutex::new(move |sim: &mut Simulation, k: u64, stage: ChunkStage| {
-        let mut left = k;
-        while left > 0 {
-            let piece = match stage {
-                ChunkStage::Shearing { clock_at_start } => {
-                    let done = sim.clock().step - clock_at_start;
-                    let s = shared.lock().unwrap_or_else(|e| e.into_inner());
-                    let live = s.error.is_none();
-                    let next = s.callbacks.iter().filter(|_| live).map(|c| c.every - done % c.every).min();
-                    next.unwrap_or(left).min(left)
-                }
-                ChunkStage::Settling => left,
-            };
-            sim.run(piece);
-            left -= piece;
-            between_pieces(sim, stage, &shared, walls);
-        }
+        let origin = match stage {
+            ChunkStage::Shearing { clock_at_start } => Some(clock_at_start),
+            ChunkStage::Settling => None,
+        };
+        advance(sim, k, origin, &shared, Kind::Shear(walls));
     }))
 }
 
+/// Run exactly `k` steps, split at the callbacks' multiples of the steps counted from the
+/// clock's `origin` (no callbacks without one), with Python's turn between the pieces.
+pub fn advance(sim: &mut Simulation, k: u64, origin: Option<u64>, shared: &Arc<Mutex<Shared>>, kind: Kind) {
+    let mut left = k;
+    while left > 0 {
+        let piece = match origin {
+            Some(origin) => {
+                let done = sim.clock().step - origin;
+                let s = shared.lock().unwrap_or_else(|e| e.into_inner());
+                let live = s.error.is_none();
+                let next = s.callbacks.iter().filter(|_| live).map(|c| c.every - done % c.every).min();
+                next.unwrap_or(left).min(left)
+            }
+            None => left,
+        };
+        sim.run(piece);
+        left -= piece;
+        between_pieces(sim, origin, shared, kind);
+    }
+}
+
+/// Keep `e` as the run's exception and ask the run to stop as a signal would.
+pub fn fail(shared: &Arc<Mutex<Shared>>, e: PyErr) {
+    shared.lock().unwrap_or_else(|e| e.into_inner()).error.get_or_insert(e);
+    polydem::signals::request_stop(2);
+}
+
+/// Call `f` with a view of `sim`, valid for the call only.
+pub fn with_view<R>(
+    py: Python<'_>,
+    sim: &mut Simulation,
+    kind: Kind,
+    origin: u64,
+    f: impl FnOnce(Py<View>) -> PyResult<R>,
+) -> PyResult<R> {
+    let valid = Rc::new(Cell::new(true));
+    let view = View { sim: sim as *mut Simulation, kind, clock_at_start: origin, valid: valid.clone() };
+    let result = Py::new(py, view).and_then(f);
+    valid.set(false);
+    result
+}
+
 /// Python's turn between two pieces: signals, then the callbacks that are due.
-fn between_pieces(sim: &mut Simulation, stage: ChunkStage, shared: &Arc<Mutex<Shared>>, walls: Walls) {
+fn between_pieces(sim: &mut Simulation, origin: Option<u64>, shared: &Arc<Mutex<Shared>>, kind: Kind) {
     Python::attach(|py| {
-        let mut s = shared.lock().unwrap_or_else(|e| e.into_inner());
+        let s = shared.lock().unwrap_or_else(|e| e.into_inner());
         if s.error.is_some() {
             return;
         }
-        if let Err(e) = py.check_signals() {
-            s.error = Some(e);
-            polydem::signals::request_stop(2);
-            return;
-        }
-        let ChunkStage::Shearing { clock_at_start } = stage else { return };
-        let done = sim.clock().step - clock_at_start;
-        let due: Vec<Py<PyAny>> =
-            s.callbacks.iter().filter(|c| done.is_multiple_of(c.every)).map(|c| c.function.clone_ref(py)).collect();
-        // The lock is not held while Python runs (a callback may add another).
         drop(s);
+        if let Err(e) = py.check_signals() {
+            return fail(shared, e);
+        }
+        let Some(origin) = origin else { return };
+        let done = sim.clock().step - origin;
+        let due: Vec<Py<PyAny>> = shared
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .callbacks
+            .iter()
+            .filter(|c| done.is_multiple_of(c.every))
+            .map(|c| c.function.clone_ref(py))
+            .collect();
+        // The lock is not held while Python runs.
         for f in due {
-            let valid = Rc::new(Cell::new(true));
-            let view = View { sim: sim as *mut Simulation, walls, clock_at_start, valid: valid.clone() };
-            let result = Py::new(py, view).and_then(|v| f.call1(py, (v,)));
-            valid.set(false);
-            if let Err(e) = result {
-                shared.lock().unwrap_or_else(|e| e.into_inner()).error = Some(e);
-                polydem::signals::request_stop(2);
-                return;
+            if let Err(e) = with_view(py, sim, kind, origin, |v| f.call1(py, (v,))) {
+                return fail(shared, e);
             }
         }
     });
 }
 
-/// The state of a running shear cell, passed to a callback and valid only during the call:
-/// the same readings and controls as the `Shear` object's, on the step just completed.
+/// The state of a running simulation, passed to a callback and valid only during the call:
+/// the same readings and controls as the `Shear` (or `WallBox`) object's, on the step just
+/// completed.
 #[pyclass(unsendable, module = "polydem._polydem")]
 pub struct View {
     sim: *mut Simulation,
-    walls: Walls,
+    kind: Kind,
     clock_at_start: u64,
     valid: Rc<Cell<bool>>,
 }
 
 impl View {
-    fn sim(&mut self) -> PyResult<(&mut Simulation, Walls)> {
+    fn sim(&mut self) -> PyResult<(&mut Simulation, Kind)> {
         if !self.valid.get() {
             return Err(PyRuntimeError::new_err(
                 "this view belongs to a callback that has returned; read the state from the Shear object",
@@ -114,69 +154,52 @@ impl View {
         // SAFETY: valid only while the callback runs, inside the chunk runner that holds the
         // simulation's only mutable borrow and does nothing else until the callback returns;
         // the view is unsendable, so it is used on this thread only.
-        Ok((unsafe { &mut *self.sim }, self.walls))
+        Ok((unsafe { &mut *self.sim }, self.kind))
+    }
+}
+
+impl View {
+    fn shear(&mut self) -> PyResult<(&mut Simulation, Walls)> {
+        match self.sim()? {
+            (sim, Kind::Shear(walls)) => Ok((sim, walls)),
+            _ => Err(PyTypeError::new_err("a wall box's view has no shear-cell walls (see WallBox)")),
+        }
+    }
+
+    fn boxed(&mut self) -> PyResult<(&mut Simulation, BoxWalls)> {
+        match self.sim()? {
+            (sim, Kind::Box(walls)) => Ok((sim, walls)),
+            _ => Err(PyTypeError::new_err("a shear cell's view has no wall box (see Shear)")),
+        }
     }
 }
 
 #[pymethods]
 impl View {
-    /// Shear steps completed.
+    /// Steps completed since the callbacks' origin (the start of shear; a box's first step).
     #[getter]
     fn step(&mut self) -> PyResult<u64> {
         let at_start = self.clock_at_start;
         Ok(self.sim()?.0.clock().step - at_start)
     }
 
-    /// The shear strain γ.
-    #[getter]
-    fn strain(&mut self) -> PyResult<f64> {
-        let (sim, walls) = self.sim()?;
-        Ok(state::strain(&sim.world, walls))
-    }
-
-    /// The clock: `step` (all steps, settling included), `time` (s), `dt` (s).
+    /// The clock: `step` (all steps), `time` (s), `dt` (s).
     fn clock<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         state::clock(py, &self.sim()?.0.world)
     }
 
-    /// The grains as arrays (see `Shear.grains`).
+    /// The grains as arrays (see `Shear.grains`; in a box, `wall` 1–4 is left, right,
+    /// bottom, top).
     fn grains<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let (sim, walls) = self.sim()?;
-        state::grains(py, &mut sim.world, walls)
+        match self.sim()? {
+            (sim, Kind::Shear(walls)) => state::grains(py, &mut sim.world, &walls.coded()),
+            (sim, Kind::Box(walls)) => state::grains(py, &mut sim.world, &walls.walls()),
+        }
     }
 
     /// The contacts as arrays (see `Shear.contacts`).
     fn contacts<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         state::contacts(py, &self.sim()?.0.world)
-    }
-
-    /// The walls (see `Shear.walls`).
-    fn walls<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let (sim, walls) = self.sim()?;
-        state::walls(py, &sim.world, walls)
-    }
-
-    /// The latest sample's series row (see `Shear.measurements`).
-    fn measurements<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        state::measurements(py, &self.sim()?.0.world)
-    }
-
-    /// Drive a wall (`"top"` or `"bottom"`) along x at `velocity` m/s from the next step.
-    fn set_wall_velocity(&mut self, wall: &str, velocity: f64) -> PyResult<()> {
-        let (sim, walls) = self.sim()?;
-        state::set_wall_velocity(&mut sim.world, walls, wall, velocity)
-    }
-
-    /// The normal force F_n on the top wall, N.
-    #[getter]
-    fn get_normal_force(&mut self) -> PyResult<f64> {
-        Ok(state::normal_force(&self.sim()?.0.world))
-    }
-
-    #[setter]
-    fn set_normal_force(&mut self, force: f64) -> PyResult<()> {
-        let (sim, walls) = self.sim()?;
-        state::set_normal_force(&mut sim.world, walls, force)
     }
 
     /// The interparticle friction μ.
@@ -188,5 +211,67 @@ impl View {
     #[setter]
     fn set_friction(&mut self, mu: f64) -> PyResult<()> {
         state::set_friction(&mut self.sim()?.0.world, mu)
+    }
+
+    // The shear cell's.
+
+    /// The shear strain γ.
+    #[getter]
+    fn strain(&mut self) -> PyResult<f64> {
+        let (sim, walls) = self.shear()?;
+        Ok(state::strain(&sim.world, walls))
+    }
+
+    /// The walls (see `Shear.walls`).
+    fn walls<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (sim, walls) = self.shear()?;
+        state::walls(py, &sim.world, walls)
+    }
+
+    /// The latest sample's series row (see `Shear.measurements`).
+    fn measurements<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        state::measurements(py, &self.shear()?.0.world)
+    }
+
+    /// Drive a wall (`"top"` or `"bottom"`) along x at `velocity` m/s from the next step.
+    fn set_wall_velocity(&mut self, wall: &str, velocity: f64) -> PyResult<()> {
+        let (sim, walls) = self.shear()?;
+        state::set_wall_velocity(&mut sim.world, walls, wall, velocity)
+    }
+
+    /// The normal force F_n on the top wall, N.
+    #[getter]
+    fn get_normal_force(&mut self) -> PyResult<f64> {
+        Ok(state::normal_force(&self.shear()?.0.world))
+    }
+
+    #[setter]
+    fn set_normal_force(&mut self, force: f64) -> PyResult<()> {
+        let (sim, walls) = self.shear()?;
+        state::set_normal_force(&mut sim.world, walls, force)
+    }
+
+    // The wall box's.
+
+    /// The box's latest measurement (see `WallBox.measure`).
+    fn measure<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        crate::wall_box::measure(py, &self.boxed()?.0.world)
+    }
+
+    /// The box's faces and wall pressures now (see `WallBox.state`).
+    fn state<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (sim, walls) = self.boxed()?;
+        crate::wall_box::box_state(py, &sim.world, walls)
+    }
+
+    /// Kinetic energy of the free grains, J (per metre of depth).
+    fn kinetic_energy(&mut self) -> PyResult<f64> {
+        Ok(self.boxed()?.0.kinetic_energy())
+    }
+
+    /// Drive a pair of walls (`"sides"` or `"ends"`) from the next step (see `WallBox.drive`).
+    fn drive(&mut self, pair: &str, drive: &Bound<'_, PyAny>) -> PyResult<()> {
+        let (sim, walls) = self.boxed()?;
+        crate::wall_box::drive(&mut sim.world, walls, pair, drive)
     }
 }

@@ -19,7 +19,7 @@ use crate::errors::value;
 /// `packing_end.json`), `write(path)` writes one, bit for bit the same numbers.
 #[pyclass(module = "polydem._polydem")]
 pub struct Packing {
-    inner: PackingFile,
+    pub(crate) inner: PackingFile,
 }
 
 #[pymethods]
@@ -189,13 +189,15 @@ pub fn generate(py: Python<'_>, progress: bool, keys: Option<&Bound<'_, PyDict>>
         value(first.strip_prefix("error: ").unwrap_or(first))
     })?;
     polydem::signals::clear();
-    let made = py.detach(|| make(&command.args));
+    // Ctrl-C stops the compression at its next check (polydem's handler, chained to Python's).
+    let made = py.detach(|| polydem::signals::during(|| make(&command.args)));
     polydem::signals::clear();
     match made {
         Ok(g) => Ok(Packing { inner: g.packing }),
         Err(GenerateFailure { message, exit }) => Err(match exit {
             2 => PyValueError::new_err(message),
-            3 => PyKeyboardInterrupt::new_err(message),
+            // Python's own handler ran too (chained): its KeyboardInterrupt, raised once.
+            3 => py.check_signals().err().unwrap_or_else(|| PyKeyboardInterrupt::new_err(message)),
             _ => PyRuntimeError::new_err(message),
         }),
     }

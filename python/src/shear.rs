@@ -241,7 +241,7 @@ impl Shear {
     fn grains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         self.with(|run| {
             let walls = walls_of(run);
-            state::grains(py, &mut run.cell.sim.world, walls)
+            state::grains(py, &mut run.cell.sim.world, &walls.coded())
         })
     }
 

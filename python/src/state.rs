@@ -20,6 +20,11 @@ pub struct Walls {
 }
 
 impl Walls {
+    /// The walls in the order of the grains' `wall` codes: 1 bottom, 2 top.
+    pub fn coded(&self) -> [Entity; 2] {
+        [self.bottom, self.top]
+    }
+
     fn named(&self, wall: &str) -> PyResult<Entity> {
         match wall {
             "top" => Ok(self.top),
@@ -41,9 +46,9 @@ fn vectors<'py>(py: Python<'py>, v: &[DVec2]) -> PyResult<Bound<'py, PyAny>> {
 
 /// The grains, sorted by id: `id`, `position` (m, (n, 2)), `angle` (rad, rotation since the
 /// sample was made), `velocity` (m/s), `angular_velocity` (rad/s), `force` (N, contact forces
-/// of the last step), `torque` (N m), `mass` (kg), `wall` (0 free, 1 bottom wall, 2 top wall)
-/// and `vertices` (a list of (k, 2) arrays in the world frame, m).
-pub fn grains<'py>(py: Python<'py>, world: &mut World, walls: Walls) -> PyResult<Bound<'py, PyDict>> {
+/// of the last step), `torque` (N m), `mass` (kg), `wall` (0 free, else 1 + the index of the
+/// grain's wall in `walls`) and `vertices` (a list of (k, 2) arrays in the world frame, m).
+pub fn grains<'py>(py: Python<'py>, world: &mut World, walls: &[Entity]) -> PyResult<Bound<'py, PyDict>> {
     let mut q = world.query::<(
         &ParticleId,
         &Shape,
@@ -58,11 +63,7 @@ pub fn grains<'py>(py: Python<'py>, world: &mut World, walls: Walls) -> PyResult
     )>();
     let mut rows: Vec<_> = q.iter(world).collect();
     rows.sort_by_key(|r| r.0.0);
-    let wall = |m: Option<&WallMember>| match m {
-        Some(m) if m.0 == walls.bottom => 1u8,
-        Some(m) if m.0 == walls.top => 2,
-        _ => 0,
-    };
+    let wall = |m: Option<&WallMember>| m.and_then(|m| walls.iter().position(|w| *w == m.0)).map_or(0, |k| k as u8 + 1);
     let d = PyDict::new(py);
     d.set_item("id", array(py, rows.iter().map(|r| r.0.0).collect()))?;
     d.set_item("position", vectors(py, &rows.iter().map(|r| r.2.0).collect::<Vec<_>>())?)?;

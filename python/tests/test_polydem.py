@@ -230,3 +230,59 @@ def test_parquet_snapshots_sum_back_to_the_run_stress(packing_200, tmp_path):
         expect = np.array([[row.stress_xx, row.stress_xy], [row.stress_yx, row.stress_yy]])
         assert c.attrs["strain"] == row.strain
         assert np.abs(sigma - expect).max() <= 1e-12 * np.abs(expect).max(), (step, sigma, expect)
+
+
+def test_biaxial_in_python_equals_the_rust_example(cli, tmp_path):
+    # examples/biaxial.rs, built beside the CLI, against examples/python/biaxial.py, on the
+    # 64-grain packing of the Rust tests' fixtures.
+    root = Path(__file__).resolve().parents[2]
+    packing = root / "tests" / "fixtures" / "packing-64.json"
+    rust = Path(cli).parent / "examples" / "biaxial"
+    if not rust.exists():
+        pytest.skip(f"{rust}: build the examples (cargo build --release --all-targets)")
+    done = subprocess.run([str(rust), str(packing), str(tmp_path / "rust.csv")], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    sys.path.insert(0, str(root / "examples" / "python"))
+    import biaxial
+
+    consolidated, compressed = biaxial.biaxial(polydem.Packing.read(packing), tmp_path / "py.csv")
+    assert (consolidated, compressed) == ("reached", "reached")
+    import pandas as pd
+
+    a, b = pd.read_csv(tmp_path / "rust.csv"), pd.read_csv(tmp_path / "py.csv")
+    columns = ["step", "eps_a", "eps_v", "sigma_1", "sigma_3", "q", "p_sides", "p_ends"]
+    assert len(a) == len(b) > 10 and a["eps_a"].iloc[-1] >= 0.10
+    # The same steps, the same physics: every number equal to the bit.
+    assert (a[columns].to_numpy() == b[columns].to_numpy()).all()
+    # Under axial compression σ_1 > σ_3, and the side servo holds p on average (its
+    # excursions with 64 grains reach ±20 %).
+    loaded = b[b["eps_a"] > 0.01]
+    assert (loaded["q"] > 0).all() and abs(loaded["p_sides"].mean() / 1.6e5 - 1) < 0.02
+
+
+def test_bad_drives_are_refused_by_name():
+    packing = polydem.Packing.read(Path(__file__).resolve().parents[2] / "tests" / "fixtures" / "packing-64.json")
+    with pytest.raises(ValueError, match=r'give \("velocity", v\), \("force", F\) or \("stress", sigma, relax_speed\)'):
+        polydem.WallBox(packing, sides=("stres", 1.0), ends=polydem.velocity(0.0))
+    with pytest.raises(ValueError, match="must be positive"):
+        polydem.WallBox(packing, sides=polydem.stress(-1.0), ends=polydem.velocity(0.0))
+    box = polydem.WallBox(packing, sides=polydem.velocity(0.0), ends=polydem.velocity(0.0))
+    with pytest.raises(ValueError, match="the pairs are `sides`"):
+        box.drive("top", polydem.velocity(0.1))
+    box.run(10)
+    assert box.clock()["step"] == 10
+
+
+def test_ctrl_c_stops_a_compression_with_keyboard_interrupt():
+    script = (
+        "import polydem, sys, time\n"
+        "print('start', flush=True); t = time.time()\n"
+        "try:\n    polydem.generate(particles=1500, seed=5)\n"
+        "except KeyboardInterrupt:\n    print('KeyboardInterrupt after', round(time.time() - t, 1), flush=True); sys.exit(7)\n"
+    )
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline().strip() == "start"
+    time.sleep(3.0)
+    child.send_signal(signal.SIGINT)
+    rest, _ = child.communicate(timeout=60)
+    assert child.returncode == 7 and "KeyboardInterrupt after" in rest, rest
