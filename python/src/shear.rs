@@ -131,6 +131,13 @@ impl Shear {
             (None, Some(g)) => Some(Pause::Strain(g)),
             (None, None) => None,
         };
+        let extended = strain.is_some_and(|g| g >= run.config.strain);
+        if run.record.ending == Some(RunEnding::Completed) && !extended {
+            return Err(PyValueError::new_err(format!(
+                "the run completed at γ = {} already; run(strain=…) with a larger strain extends it",
+                run.config.strain
+            )));
+        }
         if let Some(p) = progress {
             run.progress = p;
         }

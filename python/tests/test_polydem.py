@@ -97,6 +97,8 @@ def test_paused_run_with_callbacks_equals_the_cli_run_bit_for_bit(cli, packing_2
     assert sim.step == first["step"] + 1000
     end = sim.run()
     assert end["ending"] == "completed"
+    with pytest.raises(ValueError, match="completed at γ = 0.05 already"):
+        sim.run()
     assert steps and all(s % 50 == 0 for s in steps) and steps[-1] == end["step"] - end["step"] % 50
     assert sim.state_hash() == summary(tmp_path / "cli")["state_hash"] == summary(tmp_path / "py")["state_hash"]
     for f in ["series.csv", "layers.csv", "contacts_end.csv", "profile.csv", "packing_end.json"]:
