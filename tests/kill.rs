@@ -241,24 +241,27 @@ fn a_signal_is_answered_within_two_seconds_when_samples_are_minutes_apart() {
     assert!(steps > 0 && steps < 50_000_000, "stopped between the shear's start and its first sample: {steps}");
 }
 
-/// A run stopped between two samples (samples 30 000 steps apart, seconds here; the stop half
-/// a second after the shear began, inside the first interval) resumes from that step to files identical to those of the run that never
-/// stopped.
+/// A run stopped between two samples (samples 50 000 steps apart, about 1.5 s on one thread
+/// here; SIGTERM a tenth of a second after the shear began, noticed at the end of the piece
+/// of steps then running, at most about half a second later: near step 31 000, inside the
+/// first interval; with 30 000 the stop reached the first sample on a machine twice as fast)
+/// resumes from that step to files identical to those of the run that never stopped.
 #[test]
 fn a_run_stopped_between_two_samples_resumes_bit_for_bit() {
-    let text = "velocity = 1.6\nstrain = 1.2\nsteady_from = 0.0\nevery = 30000\nsettle_steps = 2000\n";
+    let text = "velocity = 1.6\nstrain = 1.2\nsteady_from = 0.0\nevery = 50000\nsettle_steps = 2000\n";
     let config = config_file("between.toml", text);
     let straight = tmp("between-straight");
     let out = shear_with(&straight, &config, &[]).output().unwrap();
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     let dir = tmp("between");
     let child = shear_with(&dir, &config, &[]).spawn().unwrap();
-    let (out, seconds) = terminate_while_shearing(child, &dir, Duration::from_millis(500));
+    let (out, seconds) = terminate_while_shearing(child, &dir, Duration::from_millis(100));
     assert_eq!(out.status.code(), Some(3), "finished before the signal? {}", String::from_utf8_lossy(&out.stderr));
     let steps = shear_steps_of(&dir);
+    assert!(steps > 0, "the stop came after the shear's first steps");
     eprintln!("stopped after {steps} shear steps, {seconds:.2} s after the signal");
     let clock = polydem::shear::checkpoint::ShearCheckpoint::load(&dir).unwrap().sim.step;
-    assert!(!clock.is_multiple_of(30_000), "the stop fell between two samples (clock step {clock})");
+    assert!(!clock.is_multiple_of(50_000), "the stop fell between two samples (clock step {clock})");
     let out = resume(&dir);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     for f in ["series.csv", "layers.csv", "profile.csv", "polar_branch.csv", "rotation_pdf.csv", "packing_end.json"] {
