@@ -70,10 +70,20 @@ fn base_table(config: &Bound<'_, PyAny>) -> PyResult<toml::Table> {
 
 /// The resolved, validated configuration of `config` (path or dict) with `keys` over it.
 pub fn resolve(config: Option<&Bound<'_, PyAny>>, keys: Option<&Bound<'_, PyDict>>) -> PyResult<ShearConfig> {
-    let mut table = match config {
+    let table = match config {
         Some(c) if !c.is_none() => base_table(c)?,
         _ => toml::Table::new(),
     };
+    resolve_over(table, keys)
+}
+
+/// `base`'s configuration (a run's, e.g. a checkpoint's) with `keys` over it, validated.
+pub fn resolve_onto(base: &ShearConfig, keys: Option<&Bound<'_, PyDict>>) -> PyResult<ShearConfig> {
+    let table = toml::Table::try_from(base).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    resolve_over(table, keys)
+}
+
+fn resolve_over(mut table: toml::Table, keys: Option<&Bound<'_, PyDict>>) -> PyResult<ShearConfig> {
     if let Some(k) = keys {
         let over = table_of(k)?;
         if over.contains_key("strain") && !over.contains_key("steady_from") {

@@ -6,8 +6,9 @@
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex, MutexGuard};
 
-use polydem::cli::shear::{ShearArgs, input_or_run, open};
+use polydem::cli::shear::{ShearArgs, branch_with, input_or_run, open};
 use polydem::shear::ShearRun;
+use polydem::shear::checkpoint::ShearCheckpoint;
 use polydem::shear::control::Pause;
 use polydem::shear::resume::ResumeOptions;
 use polydem::shear::run::RunEnding;
@@ -99,6 +100,26 @@ impl Shear {
         let options = ResumeOptions { strain, steady_from, threads, checkpoint_every };
         let run = ShearRun::resume(&out, &options, progress).map_err(|e| failure(input_or_run(e)))?;
         Ok(Self::wrap(run))
+    }
+
+    /// Branch a new run in `out` from the checkpoint of the run in `source` (or the
+    /// checkpoint file), as `polydem shear --from SOURCE --out OUT` does: the saved state with
+    /// `keys` changed (only velocity, strain, steady_from, dt, friction, background_damping,
+    /// threads, every, profile_increment, checkpoint_every and the recording keys may differ).
+    #[staticmethod]
+    #[pyo3(signature = (source, out, *, overwrite=false, progress=false, **keys))]
+    fn branch(
+        source: PathBuf,
+        out: PathBuf,
+        overwrite: bool,
+        progress: bool,
+        keys: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let saved = ShearCheckpoint::load(&source).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        // As on the command line, a new end strain without steady_from puts it at the half.
+        let cfg = crate::config::resolve_onto(&saved.config, keys)?;
+        let args = ShearArgs { out, overwrite, quiet: !progress, from: Some(source.clone()), ..ShearArgs::default() };
+        Ok(Self::wrap(branch_with(&source, &saved, cfg, &args).map_err(failure)?))
     }
 
     /// Run with the GIL released: to the end strain (no argument), for `steps` more shear

@@ -288,3 +288,17 @@ def test_ctrl_c_stops_a_compression_with_keyboard_interrupt():
     child.send_signal(signal.SIGINT)
     rest, _ = child.communicate(timeout=60)
     assert child.returncode == 7 and "KeyboardInterrupt after" in rest, rest
+
+
+def test_a_branch_equals_the_cli_branch(cli, packing_200, tmp_path):
+    assert cli_run(cli, packing_200, tmp_path / "source", "--strain", "0.02", "--threads", "1").returncode == 0
+    flags = ["--strain", "0.04", "--friction", "0.3"]
+    done = subprocess.run([cli, "shear", "--from", str(tmp_path / "source"), "--out", str(tmp_path / "cli"),
+                           "--quiet", *flags], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    sim = polydem.Shear.branch(tmp_path / "source", tmp_path / "py", strain=0.04, friction=0.3)
+    assert sim.config["steady_from"] == 0.02 and sim.friction == 0.3
+    assert sim.run()["ending"] == "completed"
+    assert sim.state_hash() == summary(tmp_path / "cli")["state_hash"]
+    with pytest.raises(ValueError, match="aspect"):
+        polydem.Shear.branch(tmp_path / "source", tmp_path / "bad", aspect=2.0)

@@ -276,6 +276,18 @@ pub fn branch(from: &std::path::Path, args: &ShearArgs) -> Result<ShearRun, Fail
     }
     let saved = ShearCheckpoint::load(from).map_err(|e| Failure::Input(e.to_string()))?;
     let cfg = resolve_onto(saved.config.clone(), args).map_err(Failure::Input)?;
+    branch_with(from, &saved, cfg, args)
+}
+
+/// The branch from `from` (its checkpoint `saved`, loaded) with the resolved configuration
+/// `cfg` (the checkpoint's with the changes), in `args.out`: the physics checks, the output
+/// directory checked and locked, nothing run yet.
+pub fn branch_with(
+    from: &std::path::Path,
+    saved: &ShearCheckpoint,
+    cfg: ShearConfig,
+    args: &ShearArgs,
+) -> Result<ShearRun, Failure> {
     let lightest = saved
         .sim
         .grains
