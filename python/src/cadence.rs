@@ -41,6 +41,47 @@ pub struct Shared {
     pub error: Option<PyErr>,
 }
 
+/// The callbacks an object (`Shear`, `WallBox`) has registered with `every`.
+#[derive(Default)]
+pub struct Registered(Mutex<Vec<(u64, Py<PyAny>)>>);
+
+impl Registered {
+    fn list(&self) -> std::sync::MutexGuard<'_, Vec<(u64, Py<PyAny>)>> {
+        self.0.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Add `callback`, called every `n` steps (> 0).
+    pub fn add(&self, n: u64, callback: Py<PyAny>) -> PyResult<()> {
+        if n == 0 {
+            return Err(pyo3::exceptions::PyValueError::new_err("every: the interval is a number of steps > 0"));
+        }
+        self.list().push((n, callback));
+        Ok(())
+    }
+
+    /// Remove every callback.
+    pub fn clear(&self) {
+        self.list().clear();
+    }
+
+    /// What one run shares with its chunk runner: these callbacks and no exception yet. The
+    /// stop flag of an earlier run is cleared.
+    pub fn for_run(&self, py: Python<'_>) -> Arc<Mutex<Shared>> {
+        polydem::signals::clear();
+        let callbacks = self.list().iter().map(|(n, f)| Callback { every: *n, function: f.clone_ref(py) }).collect();
+        Arc::new(Mutex::new(Shared { callbacks, error: None }))
+    }
+}
+
+/// After a run: its stop request cleared, and the exception it kept, if any.
+pub fn finished(shared: &Arc<Mutex<Shared>>) -> PyResult<()> {
+    polydem::signals::clear();
+    match shared.lock().unwrap_or_else(|e| e.into_inner()).error.take() {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
 /// What a view looks at: a shear cell (its two walls) or a wall box (its four).
 #[derive(Clone, Copy, Debug)]
 pub enum Kind {

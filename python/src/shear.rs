@@ -4,7 +4,7 @@
 //! a cadence; checkpoint and resume through the CLI's files.
 
 use std::path::PathBuf;
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Mutex, MutexGuard};
 
 use polydem::cli::shear::{ShearArgs, branch_with, input_or_run, open};
 use polydem::shear::ShearRun;
@@ -16,7 +16,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::cadence::{Callback, Shared, runner};
+use crate::cadence::{Registered, finished, runner};
 use crate::errors::{failure, runtime};
 use crate::state::{self, Walls};
 
@@ -29,7 +29,7 @@ use crate::state::{self, Walls};
 #[pyclass(module = "polydem._polydem")]
 pub struct Shear {
     run: Mutex<Option<ShearRun>>,
-    callbacks: Mutex<Vec<(u64, Py<PyAny>)>>,
+    callbacks: Registered,
     out: PathBuf,
 }
 
@@ -44,7 +44,7 @@ fn ending_name(e: RunEnding) -> &'static str {
 impl Shear {
     fn wrap(run: ShearRun) -> Self {
         let out = run.out.clone();
-        Self { run: Mutex::new(Some(run)), callbacks: Mutex::new(Vec::new()), out }
+        Self { run: Mutex::new(Some(run)), callbacks: Registered::default(), out }
     }
 
     /// The run, unless it is running (a callback reads the state from its view) or closed.
@@ -162,24 +162,13 @@ impl Shear {
         if let Some(p) = progress {
             run.progress = p;
         }
-        let callbacks: Vec<Callback> = self
-            .callbacks
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .iter()
-            .map(|(n, f)| Callback { every: *n, function: f.clone_ref(py) })
-            .collect();
-        let shared = Arc::new(Mutex::new(Shared { callbacks, error: None }));
+        let shared = self.callbacks.for_run(py);
         run.pause_at(pause);
         run.run_chunks_with(Some(runner(shared.clone(), walls_of(run))));
-        polydem::signals::clear();
         let outcome = py.detach(|| run.execute(&|_| false));
-        polydem::signals::clear();
         run.run_chunks_with(None);
         run.pause_at(None);
-        if let Some(e) = shared.lock().unwrap_or_else(|e| e.into_inner()).error.take() {
-            return Err(e);
-        }
+        finished(&shared)?;
         let outcome = outcome.map_err(runtime)?;
         let d = PyDict::new(py);
         d.set_item("ending", ending_name(outcome.ending))?;
@@ -192,16 +181,12 @@ impl Shear {
     /// the start of shear). The view reads the state and sets the walls' drive, the normal
     /// force and μ, like this object; between calls the steps run at the engine's speed.
     fn every(&self, n: u64, callback: Py<PyAny>) -> PyResult<()> {
-        if n == 0 {
-            return Err(PyValueError::new_err("every: the interval is a number of steps > 0"));
-        }
-        self.callbacks.lock().unwrap_or_else(|e| e.into_inner()).push((n, callback));
-        Ok(())
+        self.callbacks.add(n, callback)
     }
 
     /// Remove every callback.
     fn clear_callbacks(&self) {
-        self.callbacks.lock().unwrap_or_else(|e| e.into_inner()).clear();
+        self.callbacks.clear();
     }
 
     /// Write the checkpoint now (`OUT/checkpoint.cbor`, what `resume` reads); its path.

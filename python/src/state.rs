@@ -63,7 +63,7 @@ pub fn grains<'py>(py: Python<'py>, world: &mut World, walls: &[Entity]) -> PyRe
     )>();
     let mut rows: Vec<_> = q.iter(world).collect();
     rows.sort_by_key(|r| r.0.0);
-    let wall = |m: Option<&WallMember>| m.and_then(|m| walls.iter().position(|w| *w == m.0)).map_or(0, |k| k as u8 + 1);
+    let wall = |m: Option<&WallMember>| polydem::record::snapshots::wall_code(m, walls);
     let d = PyDict::new(py);
     d.set_item("id", array(py, rows.iter().map(|r| r.0.0).collect()))?;
     d.set_item("position", vectors(py, &rows.iter().map(|r| r.2.0).collect::<Vec<_>>())?)?;

@@ -8,7 +8,7 @@
 //! (a stress servo at σ N/m with relaxation speed m/s); `polydem.velocity`, `polydem.force`
 //! and `polydem.stress` make them.
 
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Mutex, MutexGuard};
 
 use polydem::experiment::{
     BoxMeasure, BoxStressPlugin, BoxWalls, Drive, Stage, WallBox as Walls, WallPair, spawn_packing,
@@ -19,7 +19,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::cadence::{Callback, Kind, Shared, advance, fail, with_view};
+use crate::cadence::{Kind, Registered, advance, fail, finished, with_view};
 use crate::errors::value;
 use crate::packing::Packing;
 use crate::state;
@@ -116,7 +116,7 @@ pub fn box_state<'py>(py: Python<'py>, world: &World, walls: BoxWalls) -> PyResu
 pub struct WallBox {
     sim: Mutex<Simulation>,
     walls: BoxWalls,
-    callbacks: Mutex<Vec<(u64, Py<PyAny>)>>,
+    callbacks: Registered,
     grains: usize,
     progress: bool,
 }
@@ -126,26 +126,6 @@ impl WallBox {
         self.sim
             .try_lock()
             .map_err(|_| PyRuntimeError::new_err("the box is running: a callback reads it through its view"))
-    }
-
-    fn shared(&self, py: Python<'_>) -> Arc<Mutex<Shared>> {
-        let callbacks = self
-            .callbacks
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .iter()
-            .map(|(n, f)| Callback { every: *n, function: f.clone_ref(py) })
-            .collect();
-        Arc::new(Mutex::new(Shared { callbacks, error: None }))
-    }
-}
-
-/// The exception a run kept, if any (the stop request it made is cleared).
-fn taken(shared: &Arc<Mutex<Shared>>) -> PyResult<()> {
-    polydem::signals::clear();
-    match shared.lock().unwrap_or_else(|e| e.into_inner()).error.take() {
-        Some(e) => Err(e),
-        None => Ok(()),
     }
 }
 
@@ -182,28 +162,23 @@ impl WallBox {
         let walls = walls.sides(drive_of(sides)?).ends(drive_of(ends)?).spawn(&mut b);
         b.add_plugin(BoxStressPlugin { every: measure_every });
         let sim = b.build().map_err(value)?;
-        Ok(Self { sim: Mutex::new(sim), walls, callbacks: Mutex::new(Vec::new()), grains: p.grains.len(), progress })
+        Ok(Self { sim: Mutex::new(sim), walls, callbacks: Registered::default(), grains: p.grains.len(), progress })
     }
 
     /// Call `callback(view)` after every `n` steps (counted from the box's first step) inside
     /// `run` and `run_until`.
     fn every(&self, n: u64, callback: Py<PyAny>) -> PyResult<()> {
-        if n == 0 {
-            return Err(PyValueError::new_err("every: the interval is a number of steps > 0"));
-        }
-        self.callbacks.lock().unwrap_or_else(|e| e.into_inner()).push((n, callback));
-        Ok(())
+        self.callbacks.add(n, callback)
     }
 
     /// Run `steps` steps, the GIL released (callbacks inside).
     fn run(&self, py: Python<'_>, steps: u64) -> PyResult<()> {
         let mut guard = self.sim()?;
         let sim: &mut Simulation = &mut guard;
-        let shared = self.shared(py);
+        let shared = self.callbacks.for_run(py);
         let kind = Kind::Box(self.walls);
-        polydem::signals::clear();
         py.detach(|| advance(sim, steps, Some(0), &shared, kind));
-        taken(&shared)
+        finished(&shared)
     }
 
     /// A stage: run until `condition(view)` is true, asked every `check_every` steps, at most
@@ -220,9 +195,8 @@ impl WallBox {
     ) -> PyResult<String> {
         let mut guard = self.sim()?;
         let sim: &mut Simulation = &mut guard;
-        let shared = self.shared(py);
+        let shared = self.callbacks.for_run(py);
         let (kind, progress, grains) = (Kind::Box(self.walls), self.progress, self.grains);
-        polydem::signals::clear();
         let end = py.detach(|| {
             let chunks = shared.clone();
             let stage = Stage::new(name)
@@ -240,7 +214,7 @@ impl WallBox {
                 })
             })
         });
-        taken(&shared)?;
+        finished(&shared)?;
         Ok(match end.ending {
             Ending::Reached => "reached".into(),
             Ending::MaxSteps => "max_steps".into(),

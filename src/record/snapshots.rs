@@ -55,6 +55,11 @@ pub struct SnapshotAt {
     pub stress_area: f64,
 }
 
+/// A grain's wall code: 0 for a free grain, else 1 + the index of its wall in `walls`.
+pub fn wall_code(member: Option<&WallMember>, walls: &[Entity]) -> u8 {
+    member.and_then(|m| walls.iter().position(|w| *w == m.0)).map_or(0, |k| k as u8 + 1)
+}
+
 /// The snapshot directory of a run in `out`.
 pub fn directory(out: &Path) -> PathBuf {
     out.join("snapshots")
@@ -137,11 +142,7 @@ pub fn write_snapshot(
     )>();
     let mut g: Vec<_> = q.iter(world).collect();
     g.sort_by_key(|r| r.0.0);
-    let wall = |m: Option<&WallMember>| match m {
-        Some(m) if m.0 == walls[0] => 1u8,
-        Some(m) if m.0 == walls[1] => 2,
-        _ => 0,
-    };
+    let wall = |m: Option<&WallMember>| wall_code(m, &walls);
     let grain_type = |n: &str| match n {
         "id" => DataType::UInt32,
         "wall" => DataType::UInt8,

@@ -21,7 +21,8 @@ use crate::simulation::Simulation;
 pub enum Pause {
     /// More steps of the shear phase (a settle still to do runs first, whole).
     Steps(u64),
-    /// At the first step at or beyond this strain γ.
+    /// At the first step whose nominal strain `v t / h₀` (the count the end strain uses) is at
+    /// or beyond this γ.
     Strain(f64),
 }
 
