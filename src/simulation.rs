@@ -79,6 +79,8 @@ pub struct SimulationBuilder {
     next_id: u32,
     /// The contact stage chosen with `contact_model` (taken by the step plugin).
     pub(crate) contact_stage: Option<SystemConfigs>,
+    /// The neighbour strategy chosen with `neighbour_strategy` (taken by the step plugin).
+    pub(crate) neighbour_strategy: Option<Box<dyn crate::engine::NeighbourStrategy>>,
 }
 
 impl SimulationBuilder {
@@ -90,7 +92,16 @@ impl SimulationBuilder {
         world.init_resource::<Diagnostics>();
         let mut schedule = Schedule::new(Step);
         configure_ladder(&mut schedule);
-        Self { world, schedule, params, plugins: Vec::new(), deny_ambiguities: false, next_id: 0, contact_stage: None }
+        Self {
+            world,
+            schedule,
+            params,
+            plugins: Vec::new(),
+            deny_ambiguities: false,
+            next_id: 0,
+            contact_stage: None,
+            neighbour_strategy: None,
+        }
     }
 
     /// Replace the material table (grains refer to it by [`MaterialId`]).

@@ -1,12 +1,13 @@
 //! The default plugins and the builder's defaults: [`StepPlugin`] puts the step's systems
 //! ([`super::step`]) into the ladder; [`SimulationBuilder::new`] is
 //! [`SimulationBuilder::bare`] with [`default_plugins`]; the contact model is chosen with
-//! [`SimulationBuilder::contact_model`].
+//! [`SimulationBuilder::contact_model`], the neighbour strategy with
+//! [`SimulationBuilder::neighbour_strategy`].
 
 use bevy_ecs::prelude::*;
 
 use super::step::{self, Law};
-use crate::engine::{Engine, PairHooks};
+use crate::engine::{Engine, NeighbourStrategy, PairHooks, Strategy};
 use crate::laws::{ContactLaw, ContactModel, PaperLaw};
 use crate::prelude::*;
 use crate::simulation::{Plugin, SimulationBuilder};
@@ -22,7 +23,11 @@ impl Plugin for StepPlugin {
         b.world.init_resource::<ContactIndex>();
         b.world.init_resource::<ForceAccumulator>();
         b.world.init_resource::<PairHooks>();
-        b.world.insert_resource(Engine::new());
+        let mut engine = Engine::new();
+        if let Some(strategy) = b.neighbour_strategy.take() {
+            engine.neighbours = Strategy(strategy);
+        }
+        b.world.insert_resource(engine);
         let contacts = match b.contact_stage.take() {
             Some(stage) => stage,
             None => {
@@ -62,6 +67,14 @@ impl SimulationBuilder {
     pub fn contact_model<L: ContactModel>(&mut self, law: L) -> &mut Self {
         self.world.insert_resource(Law(law));
         self.contact_stage = Some(step::contacts::<L>.into_configs());
+        self
+    }
+
+    /// Choose which pairs the neighbour-list builds test ([`NeighbourStrategy`]; default
+    /// [`CellList`](crate::engine::CellList)). Any strategy that offers every pair within
+    /// reach gives the same list and the same bits.
+    pub fn neighbour_strategy(&mut self, strategy: impl NeighbourStrategy) -> &mut Self {
+        self.neighbour_strategy = Some(Box::new(strategy));
         self
     }
 

@@ -11,8 +11,12 @@
 //!   into `run` calls (each call synchronises with the ECS), the thread count, skipping
 //!   separated pairs whose gap cannot have closed, and keeping a contact's crossing edges
 //!   while they must hold change no bit of the state.
+//! * Any neighbour strategy that offers every pair within reach gives the same bits: the
+//!   cell list against all pairs tested, in the periodic shear cell and in a box of four
+//!   one-rectangle walls (whose pairs the engine filters by the wall's polygon); a strategy
+//!   that leaves pairs out changes the state.
 
-use polydem::engine::Engine;
+use polydem::engine::{AllPairs, Engine, NeighbourGrains, NeighbourStrategy, PairSink};
 use polydem::prelude::*;
 use polydem::sample::Packing;
 use polydem::shear::{ShearCell, ShearConfig, build_shear_cell_with};
@@ -152,6 +156,11 @@ impl PairHook for Cohesion {
 /// 144 shaken grains in a box whose side walls are stress servos and whose ends move in,
 /// with a cohesion hook and the energy ledger, on the engine or on the oracle.
 fn servo_box(oracle: bool) -> Simulation {
+    servo_box_with(oracle, |_| {})
+}
+
+/// [`servo_box`] with the builder changed by `configure` before the build.
+fn servo_box_with(oracle: bool, configure: impl FnOnce(&mut SimulationBuilder)) -> Simulation {
     use polydem::experiment::{Drive, WallBox};
     use polydem::measure::energy::{EnergyLedger, EnergyPlugin};
     let params = SimParams { background_damping: 50.0, ..SimParams::default() };
@@ -176,6 +185,7 @@ fn servo_box(oracle: bool) -> Simulation {
         b.add_pair_hook(Cohesion(2e4));
         b.add_plugin(EnergyPlugin);
     }
+    configure(&mut b);
     b.build().expect("box")
 }
 
@@ -232,4 +242,53 @@ fn engine_gives_the_oracle_forces_and_energy_in_a_servo_box_with_a_cohesion_hook
     for (a, b) in terms(&la).iter().zip(terms(&lb)) {
         assert!((a - b).abs() < 1e-9 * scale, "ledger term {a:e} vs {b:e} (largest {scale:e})");
     }
+}
+
+/// Offers only the pairs of two even slots: a strategy that misses pairs.
+struct EvenSlotsOnly;
+
+impl NeighbourStrategy for EvenSlotsOnly {
+    fn candidates(&mut self, grains: &NeighbourGrains, sink: &mut PairSink) {
+        for a in (0..grains.len() as u32).step_by(2) {
+            for b in (a + 2..grains.len() as u32).step_by(2) {
+                sink.push(a, b);
+            }
+        }
+    }
+}
+
+#[test]
+fn neighbour_strategies_that_offer_every_pair_within_reach_give_the_same_bits() {
+    let sheared = |configure: &dyn Fn(&mut SimulationBuilder)| {
+        let cfg = ShearConfig { threads: 2, ..ShearConfig::default() };
+        let mut c = build_shear_cell_with(&cfg, &shipped(), |params| {
+            let mut b = SimulationBuilder::new(params);
+            configure(&mut b);
+            b
+        })
+        .expect("cell");
+        c.sim.world.get_mut::<Wall>(c.top).unwrap().x = AxisControl::Velocity(-2.0);
+        c.sim.world.get_mut::<Wall>(c.bottom).unwrap().x = AxisControl::Velocity(2.0);
+        c.sim.run(1500);
+        let pairs = c.sim.world.resource::<Engine>().pair_count();
+        (c.sim.state_hash(), pairs)
+    };
+    let (cells, all) = (sheared(&|_| {}), sheared(&|b| _ = b.neighbour_strategy(AllPairs)));
+    let missing = sheared(&|b| _ = b.neighbour_strategy(EvenSlotsOnly));
+    eprintln!("shear cell: {} listed pairs (cell list), {} (all pairs), {} (even slots)", cells.1, all.1, missing.1);
+    assert_eq!(cells, all, "the cell list and all pairs must list the same pairs and give the same state");
+    assert_ne!(cells.0, missing.0, "a strategy that misses pairs must change the state");
+    let boxed = |all_pairs: bool| {
+        let mut s = servo_box_with(false, |b| {
+            if all_pairs {
+                b.neighbour_strategy(AllPairs);
+            }
+        });
+        s.run(400);
+        let pairs = s.world.resource::<Engine>().pair_count();
+        (s.state_hash(), pairs)
+    };
+    let (cells, all) = (boxed(false), boxed(true));
+    eprintln!("servo box: {} listed pairs both ways", cells.1);
+    assert_eq!(cells, all, "the box: the same pairs and the same state with either strategy");
 }

@@ -56,6 +56,11 @@ pub struct GenerateArgs {
     /// V grains keep their alignment through a compression from a loose, mixed state.
     #[arg(long)]
     pub hold_rotations: bool,
+    /// Close the loose box affinely at the strain rate v_w/(f d), the grains carried along,
+    /// up to a solid fraction of 0.6; the walls then sweep on as usual (for large spreads:
+    /// randomly turned grains) [default: the walls sweep from the start].
+    #[arg(long)]
+    pub affine_approach: bool,
     /// Target confining pressure p [N/m] (2D stress; default p/k_n = 1e-3).
     #[arg(long, allow_negative_numbers = true, default_value_t = 1.6e5, value_parser = number_above(0.0, 8e6, " N/m"))]
     pub pressure: f64,
@@ -217,6 +222,7 @@ pub fn make(a: &GenerateArgs) -> Result<crate::compression::Generated, GenerateF
         progress: !a.quiet,
         agitation: a.agitation.map(Agitation::to),
         hold_rotations: a.hold_rotations,
+        affine_approach: a.affine_approach,
         ..CompressParams::default()
     };
     generate(&lp, &cp).map_err(|e| {

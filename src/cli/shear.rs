@@ -52,6 +52,9 @@ pub struct ShearArgs {
     /// Hold the grains' rotations while the compression's walls approach.
     #[arg(long)]
     pub hold_rotations: bool,
+    /// Close the compression's loose box affinely up to a solid fraction of 0.6.
+    #[arg(long)]
+    pub affine_approach: bool,
     /// Relative wall velocity, m/s [default 0.4].
     #[arg(long)]
     pub velocity: Option<f64>,
@@ -182,6 +185,9 @@ pub fn resolve_onto(mut cfg: ShearConfig, args: &ShearArgs) -> Result<ShearConfi
     }
     if args.hold_rotations {
         cfg.hold_rotations = true;
+    }
+    if args.affine_approach {
+        cfg.affine_approach = true;
     }
     if args.spread.is_some() {
         cfg.spread = args.spread;

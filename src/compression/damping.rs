@@ -21,7 +21,9 @@
 //!   grains; both pairs close at the same strain rate, so a homogeneous loose sample is
 //!   reached by all four walls at once (with equal speeds the ends of a 50 × 30 box jam
 //!   first and the side walls then drive a long pure-shear flow). A wall at rest feels
-//!   exactly `p L_k`. Used while the walls approach.
+//!   exactly `p L_k`. Used while the walls approach. In an affine approach
+//!   ([`CompressionServo::strain_rate`] `ε̇` > 0) the terminal speed is `ε̇ E_k / 2`
+//!   instead, where that is larger: the box closes at the strain rate `ε̇`.
 //! * [`WallDamping::Volumetric`]: `u = ū ± t`, with `ū = Σ u_k L_k / Σ L_k`
 //!   `= −(dV/dt) / Σ L_k` the mean inward speed of the box's area change, and `t = (u_left − u_right)/2`
 //!   (`(u_bottom − u_top)/2` for the ends), + for left/bottom and − for right/top, the
@@ -72,6 +74,9 @@ pub struct CompressionServo {
     pub wall_speed: f64,
     /// Which inward speed the wall damping uses.
     pub damping: WallDamping,
+    /// Strain rate `ε̇` of an affine approach, s⁻¹ (0 = none): under `PerWall` each wall's
+    /// terminal speed is then `ε̇ E_k / 2` when that exceeds `v_w E_k / max E`.
+    pub strain_rate: f64,
 }
 
 /// Rate `ν` of [`affine_damping`], s⁻¹ (0 = off).
@@ -114,7 +119,11 @@ pub fn box_servo_speeds(walls: Res<BoxWalls>, servo: Res<CompressionServo>, mut 
     // Half the difference of a pair's inward speeds: the box's translation (x, then y).
     let shift = [0.5 * (speeds[0] - speeds[1]), 0.5 * (speeds[2] - speeds[3])];
     for k in 0..4 {
+        let affine = 0.5 * servo.strain_rate * extent_k[k];
         let u = match servo.damping {
+            WallDamping::PerWall if affine * extent > servo.wall_speed * extent_k[k] => {
+                speeds[k] * servo.wall_speed / affine
+            }
             WallDamping::PerWall => speeds[k] * extent.max(f64::MIN_POSITIVE) / extent_k[k],
             WallDamping::Volumetric => mean + if k % 2 == 0 { shift[k / 2] } else { -shift[k / 2] },
         };

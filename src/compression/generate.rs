@@ -87,6 +87,7 @@ pub fn generate(lp: &LooseParams, cp: &CompressParams) -> Result<Generated, Gene
         agitation: agitated.map(|a| a.displacement),
         agitation_steps: agitated.map(|a| a.steps),
         hold_rotations: cp.hold_rotations,
+        affine_until: compressed.affine_until,
         tessellation_memory: memory,
     };
     let origin = DVec2::new(state.faces[0], state.faces[2]);

@@ -73,9 +73,17 @@ pub struct CompressParams {
     /// settles. Keeps the alignment of H and V grains through a compression from a loose,
     /// mixed state. Default false (the paper's preparation).
     pub hold_rotations: bool,
+    /// Close the loose box affinely ([`super::run`], "Affine approach"): while the box's
+    /// solid fraction is below [`AFFINE_UNTIL`], the box shrinks at the strain rate
+    /// `v_w/(f d)` (`f` the spread) with the grains carried along, instead of being swept by
+    /// walls at `v_w`. Default false (the paper's preparation).
+    pub affine_approach: bool,
     /// Print progress lines on stderr (about every 10 s of wall time).
     pub progress: bool,
 }
+
+/// Solid fraction of the box up to which an affine approach runs (dimensionless).
+pub const AFFINE_UNTIL: f64 = 0.6;
 
 impl Default for CompressParams {
     fn default() -> Self {
@@ -93,6 +101,7 @@ impl Default for CompressParams {
             stop: StopCriterion::default(),
             agitation: None,
             hold_rotations: false,
+            affine_approach: false,
             progress: false,
         }
     }

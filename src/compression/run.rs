@@ -45,6 +45,19 @@
 //!   of a large packing (1500 grains crept at 6 % below the target pressure for 4e4
 //!   steps), hence the affine form. Both vanish at rest, so the final static state does
 //!   not depend on them, only the path there.
+//! * **Affine approach** ([`CompressParams::affine_approach`], off by default): for a very
+//!   loose sample (randomly turned elongated grains need a spread `f ≈ 5`, so the walls
+//!   sweep a gas 27 times the final area, about 2.5 million steps at `v_w`), the box first
+//!   closes at the strain rate `ε̇ = v_w / (f d)` with the grains carried along: grains and
+//!   walls start in the homogeneous contraction `v = −ε̇ (x − centre)`, the walls' terminal
+//!   speeds are `ε̇ E_k / 2` ([`super::damping::CompressionServo::strain_rate`]) and the
+//!   background damping `ν_b` acts relative to that flow (affine damping at `ν_b`) instead
+//!   of relative to rest. Neighbours at the loose spacing `f d` then approach at `v_w`, the
+//!   impact speed of the walls in the plain approach, and closer ones slower. At the first
+//!   check where the box's solid fraction reaches [`super::params::AFFINE_UNTIL`] (0.6,
+//!   well below jamming, ≈ 0.85) or the packing jams, the walls sweep on as in the plain
+//!   approach from there. The grains keep more of their lattice neighbours than when the
+//!   walls sweep them together (`docs/validation.md`).
 //! * Rotations: free, unless [`CompressParams::hold_rotations`] holds them (torques
 //!   cancelled) during the approach, to keep the alignment of elongated grains that start
 //!   from a mixed loose state ([`mod@super::agitate`]); they are free while the packing settles.
@@ -77,8 +90,8 @@ use glam::DVec2;
 use super::agitate::{HoldRotations, hold_rotations};
 use super::damping::{AffineDamping, CompressionServo, WallDamping, affine_damping, box_servo_speeds};
 use super::params::check;
-pub use super::params::{CompressError, CompressParams, StopCriterion};
-use crate::experiment::wall_box::{BoxState, BoxWalls, Drive, WALL_NAMES, WallBox};
+pub use super::params::{AFFINE_UNTIL, CompressError, CompressParams, StopCriterion};
+use crate::experiment::wall_box::{BoxState, BoxWalls, Drive, INWARD, WALL_NAMES, WallBox};
 use crate::experiment::{Advance, Ending, Stage};
 use crate::measure::TessellationNeighbours;
 use crate::prelude::*;
@@ -108,6 +121,8 @@ pub struct Compressed {
     /// Step at which the frictional relaxation began (`None`: the frictionless packing met
     /// the criterion by itself).
     pub relaxed_from: Option<u64>,
+    /// Step at which an affine approach ended (`None`: none was asked for).
+    pub affine_until: Option<u64>,
     /// Elastic energy of the normal springs per grain over `p d²` at the end
     /// (`Σ_c ½ k_n δ_c² / (N p d²)`).
     pub elastic: f64,
@@ -129,15 +144,18 @@ pub fn compression_simulation(sample: &LooseSample, p: &CompressParams) -> Resul
         return Err(CompressError::Parameter("the sample has no grains".into()));
     }
     let d = sample.mean_diameter;
+    // Affine approach: strain rate v_w/(f d), the background damping replaced by the affine.
+    let rate = if p.affine_approach { p.wall_speed / (sample.spread * d) } else { 0.0 };
     let params = SimParams {
         dt_fraction: p.dt_fraction,
-        background_damping: p.background_damping,
+        background_damping: if rate > 0.0 { 0.0 } else { p.background_damping },
         threads: p.threads,
         ..SimParams::default()
     };
     let mut b = SimulationBuilder::new(params);
     b.materials(vec![Material { friction: 0.0, ..p.material }]);
     let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
+    let mut grains = Vec::with_capacity(sample.cells.len());
     for (k, c) in sample.cells.iter().enumerate() {
         c.vertices.iter().for_each(|v| {
             lo = lo.min(*v);
@@ -145,21 +163,38 @@ pub fn compression_simulation(sample: &LooseSample, p: &CompressParams) -> Resul
         });
         let mut spec = GrainSpec::new(c.vertices.clone());
         spec.id = Some(k as u32);
-        b.spawn_grain(spec);
+        grains.push(b.spawn_grain(spec));
     }
     let n = sample.cells.len();
     let mass = p.wall_mass.unwrap_or(p.material.density * sample.solid_area / (n as f64).sqrt());
     let gap = DVec2::splat(WALL_GAP * d);
     let t = p.wall_thickness * d;
-    WallBox::around(lo - gap, hi + gap)
+    let walls = WallBox::around(lo - gap, hi + gap)
         .thickness(t)
         .mass(mass)
         .first_id(n as u32)
         .sides(Drive::Stress { sigma: p.pressure, relax_speed: p.wall_speed })
         .ends(Drive::Stress { sigma: p.pressure, relax_speed: p.wall_speed })
         .spawn(&mut b);
-    b.world.insert_resource(CompressionServo { wall_speed: p.wall_speed, damping: WallDamping::PerWall });
-    b.world.init_resource::<AffineDamping>();
+    if rate > 0.0 {
+        // Grains and walls start in the homogeneous contraction v = −ε̇ (x − centre).
+        let centre = 0.5 * (lo + hi);
+        for e in grains {
+            let x = b.world.get::<Position>(e).expect("grain").0;
+            b.world.get_mut::<Velocity>(e).expect("grain").0 = -rate * (x - centre);
+        }
+        let extent = hi - lo + 2.0 * gap;
+        for (k, e) in walls.walls().into_iter().enumerate() {
+            let e_k = if k < 2 { extent.x } else { extent.y };
+            b.world.get_mut::<Wall>(e).expect("wall").velocity = 0.5 * rate * e_k * INWARD[k];
+        }
+    }
+    b.world.insert_resource(CompressionServo {
+        wall_speed: p.wall_speed,
+        damping: WallDamping::PerWall,
+        strain_rate: rate,
+    });
+    b.world.insert_resource(AffineDamping(if rate > 0.0 { p.background_damping } else { 0.0 }));
     b.world.insert_resource(TessellationNeighbours::new(sample.neighbours.iter().map(|&[a, b]| [a as u64, b as u64])));
     b.add_systems(box_servo_speeds.in_set(ForceSystems::Control));
     b.add_systems(affine_damping.in_set(ForceSystems::Body));
@@ -186,6 +221,7 @@ pub fn compress(sample: &LooseSample, p: &CompressParams) -> Result<Compressed, 
     let mut pressure_held = 0u32;
     let mut relaxed_from = None;
     let mut settling_from = None;
+    let mut affine_until = None;
     // The criterion is looked at after every whole chunk of `check_every` steps, up to the
     // first multiple of it at or beyond `max_steps`.
     let budget = s.max_steps.div_ceil(s.check_every) * s.check_every;
@@ -221,7 +257,22 @@ pub fn compress(sample: &LooseSample, p: &CompressParams) -> Result<Compressed, 
             };
             return Err(CompressError::Failure { step: diag.first_failure_step.unwrap_or(step), what });
         }
-        if settling_from.is_none() && state.pressures.iter().all(|q| *q >= p.settle_fraction * p.pressure) {
+        let jammed = state.pressures.iter().all(|q| *q >= p.settle_fraction * p.pressure);
+        let servo = *sim.world.resource::<CompressionServo>();
+        if servo.strain_rate > 0.0 && (jammed || sample.solid_area >= AFFINE_UNTIL * state.area()) {
+            affine_until = Some(step);
+            sim.world.resource_mut::<CompressionServo>().strain_rate = 0.0;
+            sim.world.insert_resource(AffineDamping(0.0));
+            sim.world.resource_mut::<SimParams>().background_damping = p.background_damping;
+            note(
+                p.progress,
+                &format!(
+                    "compress: step {step}: solid fraction {:.3}; the affine approach ends, the walls sweep on",
+                    sample.solid_area / state.area()
+                ),
+            );
+        }
+        if settling_from.is_none() && jammed {
             settling_from = Some(step);
             sim.world.insert_resource(AffineDamping(p.settle_damping));
             sim.world.resource_mut::<CompressionServo>().damping = WallDamping::Volumetric;
@@ -261,6 +312,7 @@ pub fn compress(sample: &LooseSample, p: &CompressParams) -> Result<Compressed, 
     note(p.progress, &format!("compress: converged after {steps} steps: {}", status(&state, p.pressure, kinetic)));
     Ok(Compressed {
         relaxed_from,
+        affine_until,
         elastic,
         sim,
         state,

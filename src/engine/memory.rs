@@ -31,7 +31,10 @@ impl Engine {
                 "vertices (body and world frame)",
                 bytes(&self.body_vertices) + bytes(&self.vertices) + bytes(&self.ranges),
             ),
-            ("cell grid of the list builds", self.cells.heap_bytes()),
+            (
+                "neighbour strategy (the cell grid of the list builds)",
+                self.neighbours.0.heap_bytes() + bytes(&self.radii),
+            ),
             ("list references (positions at the last build)", bytes(&self.x_ref)),
             (
                 "slots (entities, ids, shape handles, entity → slot map)",

@@ -50,7 +50,10 @@ use rayon::prelude::*;
 pub use bodies::{Body, FREE};
 use disjoint::DisjointSlice;
 pub use hooks::{ContactMut, ContactPower, PairHook, PairHooks};
-pub use neighbours::{LARGE_RADIUS_FACTOR, ListedPair};
+pub(crate) use neighbours::Strategy;
+pub use neighbours::{
+    AllPairs, CellList, LARGE_RADIUS_FACTOR, ListedPair, NeighbourGrains, NeighbourStrategy, PairSink,
+};
 pub use pairs::{AREA_FLOOR_FRACTION, Pair, PairForce, PairOutcome, contact_geometry};
 pub use walls::{WallState, advance_wall};
 
@@ -99,7 +102,8 @@ pub struct Engine {
     pub(crate) pair_forces: Vec<PairForce>,
     pub(crate) incidence_fill: Vec<u32>,
     pub(crate) listed: Vec<ListedPair>,
-    pub(crate) cells: neighbours::CellScratch,
+    pub(crate) neighbours: neighbours::Strategy,
+    pub(crate) radii: Vec<f64>,
     pub(crate) incidence_start: Vec<u32>,
     pub(crate) incidence: Vec<u32>,
     pub(crate) x_ref: Vec<DVec2>,
@@ -142,6 +146,13 @@ impl Engine {
     pub fn request(&mut self, last: u64) {
         self.pull_next = true;
         self.sync_at = Some(last);
+    }
+
+    /// Choose which pairs the neighbour-list builds test ([`NeighbourStrategy`]; default
+    /// [`CellList`]). Any strategy that offers every pair within reach gives the same bits.
+    pub fn set_neighbour_strategy(&mut self, strategy: impl NeighbourStrategy) {
+        self.neighbours = neighbours::Strategy(Box::new(strategy));
+        self.list_valid = false;
     }
 
     /// Listed pairs (for benchmarks and tests).
@@ -384,13 +395,14 @@ impl Engine {
     /// Build the neighbour list for the current positions, carrying contact state over.
     fn rebuild_list(&mut self) {
         neighbours::build_list(
+            self.neighbours.0.as_mut(),
             &self.bodies,
             &self.vertices,
             &self.ranges,
             &self.ids,
             self.periodic,
             self.skin,
-            &mut self.cells,
+            &mut self.radii,
             &mut self.listed,
         );
         // The new list is built beside the previous one, which is then freed (a build every

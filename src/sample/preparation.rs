@@ -60,6 +60,10 @@ pub struct Preparation {
     /// ([`crate::compression::CompressParams::hold_rotations`]).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub hold_rotations: bool,
+    /// Step at which the affine approach ended
+    /// ([`crate::compression::CompressParams::affine_approach`]); absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub affine_until: Option<u64>,
     /// Share of the final packing's grain–grain contacts between tessellation neighbours
     /// ([`crate::measure::memory`]); absent in files written before it was measured.
     #[serde(default, skip_serializing_if = "Option::is_none")]

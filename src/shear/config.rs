@@ -41,6 +41,9 @@ pub struct ShearConfig {
     /// Hold the grains' rotations while the compression's walls approach, until the packing
     /// jams (`crate::compression::CompressParams::hold_rotations`).
     pub hold_rotations: bool,
+    /// Close the compression's loose box affinely up to a solid fraction of 0.6
+    /// (`crate::compression::CompressParams::affine_approach`).
+    pub affine_approach: bool,
     /// Mean area-equivalent grain diameter d, m.
     pub diameter: f64,
     /// Areal density of the grains ρ, kg/m².
@@ -157,6 +160,7 @@ impl Default for ShearConfig {
             spread: None,
             agitation: 0.0,
             hold_rotations: false,
+            affine_approach: false,
             diameter: 1e-3,
             density: m.density,
             pressure: 1.6e5,
@@ -216,7 +220,7 @@ fn check(ok: bool, key: &'static str, value: impl ToString, allowed: impl Into<S
 }
 
 /// Every key of the TOML file (the fields of [`ShearConfig`], in order).
-pub const KEYS: [&str; 47] = [
+pub const KEYS: [&str; 48] = [
     "particles",
     "width",
     "height",
@@ -226,6 +230,7 @@ pub const KEYS: [&str; 47] = [
     "spread",
     "agitation",
     "hold_rotations",
+    "affine_approach",
     "diameter",
     "density",
     "pressure",
@@ -317,7 +322,7 @@ fn expected_type(key: &str) -> &'static str {
         "orientation" | "rrd_colour" | "rrd_forces" => "a string",
         "packing" | "rrd" | "vtk" => "a string (a path)",
         "track_band" => "two numbers [low, high]",
-        "settle_lateral" | "top_moves_positive_x" | "energy" | "hold_rotations" => "true or false",
+        "settle_lateral" | "top_moves_positive_x" | "energy" | "hold_rotations" | "affine_approach" => "true or false",
         _ => "a number",
     }
 }
@@ -725,6 +730,7 @@ impl ShearConfig {
                 c.spread = Some(p.spread);
                 c.agitation = p.agitation.unwrap_or(0.0);
                 c.hold_rotations = p.hold_rotations;
+                c.affine_approach = p.affine_until.is_some();
             }
         }
         c
@@ -743,8 +749,8 @@ impl ShearConfig {
         let body = self.to_toml();
         match &self.packing {
             Some(path) => format!(
-                "# Grains from {}: particles, aspect, orientation, seed, spread, agitation, hold_rotations, diameter \
-                 and density are that packing's;\n\
+                "# Grains from {}: particles, aspect, orientation, seed, spread, agitation, hold_rotations, \
+                 affine_approach, diameter and density are that packing's;\n\
                  # width and height only shape generated samples.\n{body}",
                 path.display()
             ),

@@ -36,6 +36,7 @@ pub fn generate_for(config: &ShearConfig, progress: bool) -> Result<Packing, Str
         progress,
         agitation: (config.agitation > 0.0).then(|| Agitation::to(config.agitation)),
         hold_rotations: config.hold_rotations,
+        affine_approach: config.affine_approach,
         ..CompressParams::default()
     };
     let t0 = std::time::Instant::now();

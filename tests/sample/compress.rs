@@ -147,3 +147,41 @@ fn elongated_grains_keep_their_orientation_through_compression() {
         assert!((after.aspect_ratio.mean / before.aspect_ratio.mean - 1.0).abs() < 1e-9);
     }
 }
+
+#[test]
+fn an_affine_approach_closes_a_very_loose_box_in_fewer_steps_and_meets_the_same_checks() {
+    // Randomly turned elongated grains need a large spread (f = 3.5 here, 5.25 for 1500
+    // grains): the plain walls sweep a gas of f² times the final area at v_w; the affine
+    // approach closes it at v_w/(f d).
+    let lp = loose(144, 2.3, Orientation::VR, 3);
+    let plain = generate(&lp, &quiet(2)).expect("plain compression converges");
+    let cp = CompressParams { affine_approach: true, ..quiet(2) };
+    let g = generate(&lp, &cp).expect("affine compression converges");
+    print_summary("VR 144 plain", &plain, cp.pressure);
+    print_summary("VR 144 affine", &g, cp.pressure);
+    let (p, st) = (cp.pressure, g.compressed.state);
+    assert!(plain.loose.spread > 3.0, "spread {}", plain.loose.spread);
+    let until = g.compressed.affine_until.expect("the affine stage ended at a check");
+    println!("affine stage to step {until}; {} steps against {}", g.compressed.steps, plain.compressed.steps);
+    assert!(plain.compressed.affine_until.is_none());
+    // The plain approach's steps grow with the box (the walls travel at v_w), the affine
+    // one's with ln f only: 217 000 against 372 000 steps here, 428 500 against 2 650 500
+    // for the 1500-grain VR sample (docs/validation.md).
+    assert!(g.compressed.steps < plain.compressed.steps, "the affine approach must take fewer steps");
+    // The same checks as the plain compression: the criterion, wall stress = contact stress.
+    assert!(st.worst_relative_error(p) <= cp.stop.pressure_tolerance, "{:?}", st.pressures);
+    assert!(g.compressed.kinetic <= cp.stop.kinetic_tolerance);
+    let t = g.stress.total();
+    let (ex, ey) = (
+        t.xx / (0.5 * (st.pressures[0] + st.pressures[1])) - 1.0,
+        t.yy / (0.5 * (st.pressures[2] + st.pressures[3])) - 1.0,
+    );
+    assert!(ex.abs() < 0.02 && ey.abs() < 0.02, "{ex} {ey}");
+    assert!((t.xy - t.yx).abs() < 1e-3 * p, "{} {}", t.xy, t.yx);
+    // Recorded in the packing file, and read back.
+    let prep = g.packing.preparation.as_ref().unwrap();
+    assert_eq!(prep.affine_until, Some(until));
+    let back = Packing::from_json_str(&g.packing.to_json_string().unwrap()).unwrap();
+    assert_eq!(back, g.packing);
+    assert!(!plain.packing.to_json_string().unwrap().contains("affine_until"));
+}
