@@ -70,7 +70,11 @@ proptest! {
             prop_assert!((r.rotate(o.centroid) + t - m.centroid).length() <= 1e-8);
             if o.kind == OverlapKind::Crossing && o.area > 1e-6 {
                 prop_assert!((r.rotate(o.normal) - m.normal).length() <= 1e-6);
-                prop_assert!((o.depth() - m.depth()).abs() <= 1e-8);
+                // depth = a/|S|: its error is the chord's relative error times the depth, so
+                // for a crossing with a tiny chord (a polygon through the other, depth ≫ its
+                // size: 2.4e3 with |S| = 1.1e-4 in proptest-regressions/geometry.txt) the bound is
+                // relative; for depths up to the polygons' size it is the absolute 1e-8.
+                prop_assert!((o.depth() - m.depth()).abs() <= 1e-8 * o.depth().max(1.0));
             }
         }
     }
