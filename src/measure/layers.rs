@@ -71,8 +71,14 @@ pub struct LayerSample {
 /// the polygon clipped by the two horizontal lines (Sutherland–Hodgman), by the shoelace
 /// formula.
 pub fn strip_area(v: &[DVec2], y0: f64, y1: f64) -> f64 {
-    let clip = |poly: &[DVec2], inside: &dyn Fn(DVec2) -> bool, cut: f64| -> Vec<DVec2> {
-        let mut out = Vec::with_capacity(poly.len() + 2);
+    strip_area_with(v, y0, y1, &mut [Vec::new(), Vec::new()])
+}
+
+/// [`strip_area`] with the clipped polygons in `scratch` (reused between calls; the same
+/// operations, so the same bits).
+pub fn strip_area_with(v: &[DVec2], y0: f64, y1: f64, scratch: &mut [Vec<DVec2>; 2]) -> f64 {
+    fn clip(poly: &[DVec2], inside: impl Fn(DVec2) -> bool, cut: f64, out: &mut Vec<DVec2>) {
+        out.clear();
         for k in 0..poly.len() {
             let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
             let (ia, ib) = (inside(a), inside(b));
@@ -84,10 +90,10 @@ pub fn strip_area(v: &[DVec2], y0: f64, y1: f64) -> f64 {
                 out.push(a + (b - a) * t);
             }
         }
-        out
-    };
-    let lower = clip(v, &|p: DVec2| p.y >= y0, y0);
-    let both = clip(&lower, &|p: DVec2| p.y <= y1, y1);
+    }
+    let [lower, both] = scratch;
+    clip(v, |p: DVec2| p.y >= y0, y0, lower);
+    clip(lower, |p: DVec2| p.y <= y1, y1, both);
     let n = both.len();
     if n < 3 {
         return 0.0;

@@ -99,6 +99,22 @@ impl PolarHistogram {
         self.hist.total()
     }
 
+    /// [`Self::add_vector`] for each of `vectors`, the bins found in parallel (the counts are
+    /// sums of ones, exact in any order).
+    pub fn add_vectors(&mut self, vectors: &[DVec2]) {
+        use rayon::prelude::*;
+        let bins: Vec<Option<Option<usize>>> = vectors
+            .par_iter()
+            .map(|v| (*v != DVec2::ZERO && v.is_finite()).then(|| self.hist.bin_of(self.range.fold(direction_deg(*v)))))
+            .collect();
+        for bin in bins.into_iter().flatten() {
+            match bin {
+                Some(k) => self.hist.counts[k] += 1.0,
+                None => self.hist.outside += 1,
+            }
+        }
+    }
+
     /// Empty the counts.
     pub fn clear(&mut self) {
         self.hist.clear();

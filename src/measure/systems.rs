@@ -206,29 +206,43 @@ pub fn measure_micro(
     mut polar: ResMut<PolarDistributions>,
     mut rot_pdf: ResMut<RotationDistribution>,
 ) {
-    // Contact points per slot, branch vectors into the polar histogram.
+    // Contact points per slot (slot k's are points[start[k]..start[k + 1]]), branch vectors
+    // into the polar histogram.
     let n = table.len();
-    let mut points: Vec<Vec<DVec2>> = vec![Vec::new(); n];
     let mut n_contacts = 0;
     polar.branch.clear();
     // In pair-id order: the per-grain sums must not depend on the entities' storage order.
-    let mut by_pair: Vec<_> = contacts.iter().collect();
+    let mut by_pair: Vec<_> =
+        contacts.iter().filter(|(p, _)| (p.slot_i as usize) < n && (p.slot_j as usize) < n).collect();
     by_pair.sort_unstable_by_key(|(p, _)| crate::tables::pair_key(p.id_i, p.id_j));
-    for (pair, geom) in by_pair {
+    let ends = |pair: &ContactPair| {
         let (i, j) = (pair.slot_i as usize, pair.slot_j as usize);
-        if i >= n || j >= n {
-            continue;
-        }
+        [(i, table.position[i]), (j, table.position[j] + pair.shift)]
+            .into_iter()
+            .filter(|(k, _)| table.wall[*k].is_none())
+    };
+    let mut start = vec![0usize; n + 1];
+    for (pair, _) in &by_pair {
+        ends(pair).for_each(|(k, _)| start[k + 1] += 1);
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut points = vec![DVec2::ZERO; start[n]];
+    let mut branches = Vec::with_capacity(start[n]);
+    for (pair, geom) in &by_pair {
         let mut counted = false;
-        for (slot, centre) in [(i, table.position[i]), (j, table.position[j] + pair.shift)] {
-            if table.wall[slot].is_none() {
-                points[slot].push(geom.point - centre + table.position[slot]);
-                polar.branch.add_vector(geom.point - centre);
-                counted = true;
-            }
+        for (slot, centre) in ends(pair) {
+            points[fill[slot]] = geom.point - centre + table.position[slot];
+            fill[slot] += 1;
+            branches.push(geom.point - centre);
+            counted = true;
         }
         n_contacts += counted as usize;
     }
+    polar.branch.add_vectors(&branches);
+    let points_of = |k: usize| &points[start[k]..start[k + 1]];
     // Per-grain fabric by id (free slots only).
     let mut slots: Vec<usize> = (0..n).filter(|&k| table.wall[k].is_none()).collect();
     slots.sort_by_key(|&k| table.id[k]);
@@ -237,10 +251,9 @@ pub fn measure_micro(
         .par_iter()
         .map(|&k| {
             let c = table.position[k];
-            (table.id[k], super::fabric::grain_fabric(c, &points[k]), grain_fabric_raw(c, &points[k]))
+            (table.id[k], super::fabric::grain_fabric(c, points_of(k)), grain_fabric_raw(c, points_of(k)))
         })
         .collect();
-    let fabric_of: HashMap<u32, usize> = fabrics.iter().enumerate().map(|(r, f)| (f.0, r)).collect();
 
     // Per-grain inertia, orientation, rotation by id.
     let mut rows: Vec<_> = grains.iter().collect();
@@ -259,7 +272,9 @@ pub fn measure_micro(
         .collect();
     for ((id, _, angle, _), (inertia, theta)) in rows.into_iter().zip(shapes) {
         per.id.push(*id);
-        per.fabric.push(fabric_of.get(&id.0).map_or(GrainFabric::default(), |&r| fabrics[r].1));
+        // Both lists are in id order.
+        let at = fabrics.binary_search_by_key(&id.0, |f| f.0);
+        per.fabric.push(at.map_or(GrainFabric::default(), |r| fabrics[r].1));
         per.inertia.push(inertia);
         per.orientation_deg.push(theta);
         polar.orientation.add_deg(theta);

@@ -9,11 +9,11 @@
 //! [`GrainMicro`]) and writes [`LayerSeries`]; no I/O there.
 
 use bevy_ecs::prelude::*;
-use std::collections::HashMap;
+use rayon::prelude::*;
 use std::io::Write;
 
 use super::measure::{ShearGeometry, layer_heights};
-use crate::measure::layers::{LayerGrain, LayerSample, layer_profiles, strip_area};
+use crate::measure::layers::{LayerGrain, LayerSample, layer_profiles, strip_area_with};
 use crate::measure::localisation::Layers;
 use crate::measure::{GrainMicro, orientation_tensor};
 use crate::prelude::*;
@@ -51,23 +51,39 @@ pub fn measure_layers(
         // sums must not depend on it.
         let mut by_id: Vec<usize> = (0..table.len()).collect();
         by_id.sort_unstable_by_key(|&k| table.id[k]);
-        for k in by_id {
-            let (lo, hi) = (table.aabb_min[k].y, table.aabb_max[k].y);
-            let (a, b) = (((lo - yb) / dy).floor(), ((hi - yb) / dy).floor());
-            if b < 0.0 || a >= layers.n as f64 {
-                continue;
-            }
-            for l in a.max(0.0) as usize..=(b as usize).min(layers.n - 1) {
-                let y0 = yb + l as f64 * dy;
-                solid[l] += strip_area(table.polygon(k), y0, y0 + dy);
-            }
+        // Each grain's pieces in parallel, collected in id order and summed in that order.
+        let pieces: Vec<(usize, f64)> = by_id
+            .par_iter()
+            .map_init(
+                || [Vec::new(), Vec::new()],
+                |scratch, &k| {
+                    let (lo, hi) = (table.aabb_min[k].y, table.aabb_max[k].y);
+                    let (a, b) = (((lo - yb) / dy).floor(), ((hi - yb) / dy).floor());
+                    if b < 0.0 || a >= layers.n as f64 {
+                        return Vec::new();
+                    }
+                    (a.max(0.0) as usize..=(b as usize).min(layers.n - 1))
+                        .map(|l| {
+                            let y0 = yb + l as f64 * dy;
+                            (l, strip_area_with(table.polygon(k), y0, y0 + dy, scratch))
+                        })
+                        .collect::<Vec<_>>()
+                },
+            )
+            .flatten_iter()
+            .collect();
+        for (l, area) in pieces {
+            solid[l] += area;
         }
     }
-    let state: HashMap<u32, (f64, glam::DVec2, f64)> =
-        grains.iter().map(|(id, x, v, w)| (id.0, (x.0.y, v.0, w.0))).collect();
+    // The grains' state in id order, matched to the micro rows (also in id order).
+    let mut state: Vec<(u32, f64, glam::DVec2, f64)> =
+        grains.iter().map(|(id, x, v, w)| (id.0, x.0.y, v.0, w.0)).collect();
+    state.sort_unstable_by_key(|s| s.0);
     let data: Vec<LayerGrain> = (0..micro.id.len())
         .filter_map(|r| {
-            let (y, velocity, spin) = *state.get(&micro.id[r].0)?;
+            let at = state.binary_search_by_key(&micro.id[r].0, |s| s.0).ok()?;
+            let (_, y, velocity, spin) = state[at];
             Some(LayerGrain {
                 y,
                 velocity,
