@@ -140,6 +140,8 @@ enum Composition {
     HeavyRectangles,
     Hook,
     BodySystem,
+    /// The same body force over the parallel view.
+    ParallelBodySystem,
     VelocityBox,
     ServoBox,
 }
@@ -160,6 +162,11 @@ fn zero_body_force(mut engine: ResMut<Engine>) {
     }
 }
 
+/// [`zero_body_force`] over [`Engine::par_grains_mut`].
+fn zero_body_force_parallel(mut engine: ResMut<Engine>) {
+    engine.par_grains_mut().filter(|g| g.is_free()).for_each(|mut g| g.add_force(DVec2::ZERO));
+}
+
 /// The shipped packing's grains, shaken (0.1 m/s in a direction per grain), in `c`.
 fn composed(threads: usize, c: Composition) -> Simulation {
     let packing =
@@ -177,6 +184,9 @@ fn composed(threads: usize, c: Composition) -> Simulation {
         }
         Composition::BodySystem => {
             b.add_systems(zero_body_force.in_set(ForceSystems::Body));
+        }
+        Composition::ParallelBodySystem => {
+            b.add_systems(zero_body_force_parallel.in_set(ForceSystems::Body));
         }
         Composition::HeavyRectangles => {
             let bw = walls.spawn(&mut b);
@@ -290,7 +300,7 @@ fn main() {
         for threads in [1, 2] {
             let alone = rate(|| composed(threads, Alone), 5, 3000, 3000, repeats).0;
             let heavy = rate(|| composed(threads, HeavyRectangles), 5, 3000, 3000, repeats).0;
-            for c in [Alone, Hook, BodySystem, HeavyRectangles, VelocityBox, ServoBox] {
+            for c in [Alone, Hook, BodySystem, ParallelBodySystem, HeavyRectangles, VelocityBox, ServoBox] {
                 let r = match c {
                     Alone => alone,
                     HeavyRectangles => heavy,

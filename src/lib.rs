@@ -76,6 +76,8 @@ pub mod prelude {
     pub use bevy_ecs;
     pub use bevy_ecs::prelude::*;
     pub use glam::DVec2;
+    /// The traits of [`Engine::par_grains_mut`]'s parallel iterator.
+    pub use rayon::iter::{IndexedParallelIterator, ParallelIterator};
 }
 
 /// The ECS crate polydem is built on (`bevy_ecs`), at the version polydem uses.

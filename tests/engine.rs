@@ -292,3 +292,40 @@ fn neighbour_strategies_that_offer_every_pair_within_reach_give_the_same_bits() 
     eprintln!("servo box: {} listed pairs both ways", cells.1);
     assert_eq!(cells, all, "the box: the same pairs and the same state with either strategy");
 }
+
+/// A body force pulling every free grain towards the origin (N per m of distance: 50 N/m).
+fn pull_serial(mut engine: ResMut<Engine>) {
+    for mut g in engine.grains_mut().filter(|g| g.is_free()) {
+        let f = -50.0 * g.position() - 1e-3 * g.velocity();
+        g.add_force(f);
+    }
+}
+
+/// [`pull_serial`] over the parallel view.
+fn pull_parallel(mut engine: ResMut<Engine>) {
+    engine.par_grains_mut().filter(|g| g.is_free()).for_each(|mut g| {
+        let f = -50.0 * g.position() - 1e-3 * g.velocity();
+        g.add_force(f);
+    });
+}
+
+#[test]
+fn a_body_force_over_the_parallel_view_gives_the_serial_views_bits_at_any_thread_count() {
+    let run = |parallel: bool, threads: usize| {
+        let mut b = SimulationBuilder::new(SimParams { threads, ..SimParams::default() });
+        polydem::experiment::spawn_packing(&mut b, &shipped());
+        if parallel {
+            b.add_systems(pull_parallel.in_set(ForceSystems::Body));
+        } else {
+            b.add_systems(pull_serial.in_set(ForceSystems::Body));
+        }
+        let mut s = b.build().expect("builds");
+        let before = s.state_hash();
+        s.run(300);
+        (before, s.state_hash())
+    };
+    let serial = run(false, 2);
+    assert_ne!(serial.0, serial.1, "the force must move the grains");
+    assert_eq!(serial, run(true, 2), "parallel view, two threads");
+    assert_eq!(serial, run(true, 1), "parallel view, one thread");
+}

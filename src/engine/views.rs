@@ -9,6 +9,7 @@
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
+use rayon::prelude::*;
 
 use super::Engine;
 use super::bodies::{Body, FREE};
@@ -85,6 +86,18 @@ impl Engine {
             id: *id,
             entity: *entity,
         })
+    }
+
+    /// Every grain of this step, as a parallel iterator on the simulation's threads (each
+    /// grain's own writes, so the result does not depend on the thread count): for a body
+    /// force over many grains, which [`Self::grains_mut`] would run on one thread.
+    pub fn par_grains_mut(&mut self) -> impl IndexedParallelIterator<Item = GrainMut<'_>> {
+        self.bodies
+            .par_iter_mut()
+            .zip(self.ids.par_iter())
+            .zip(self.entities.par_iter())
+            .with_min_len(super::GRAIN_CHUNK)
+            .map(|((body, id), entity)| GrainMut { body, id: *id, entity: *entity })
     }
 
     /// Number of grains (wall members included).
