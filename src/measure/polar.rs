@@ -74,8 +74,21 @@ impl PolarHistogram {
     /// Add the direction of a vector (folded to an axis in the axial range). The zero
     /// vector is ignored.
     pub fn add_vector(&mut self, v: DVec2) {
-        if v != DVec2::ZERO && v.is_finite() {
-            self.add_deg(direction_deg(v));
+        if let Some(bin) = self.vector_bin(v) {
+            self.count(bin);
+        }
+    }
+
+    /// The bin of `v`'s direction (`Some(None)`: outside the bins; `None`: not counted, the
+    /// zero or a non-finite vector).
+    fn vector_bin(&self, v: DVec2) -> Option<Option<usize>> {
+        (v != DVec2::ZERO && v.is_finite()).then(|| self.hist.bin_of(self.range.fold(direction_deg(v))))
+    }
+
+    fn count(&mut self, bin: Option<usize>) {
+        match bin {
+            Some(k) => self.hist.counts[k] += 1.0,
+            None => self.hist.outside += 1,
         }
     }
 
@@ -103,16 +116,8 @@ impl PolarHistogram {
     /// sums of ones, exact in any order).
     pub fn add_vectors(&mut self, vectors: &[DVec2]) {
         use rayon::prelude::*;
-        let bins: Vec<Option<Option<usize>>> = vectors
-            .par_iter()
-            .map(|v| (*v != DVec2::ZERO && v.is_finite()).then(|| self.hist.bin_of(self.range.fold(direction_deg(*v)))))
-            .collect();
-        for bin in bins.into_iter().flatten() {
-            match bin {
-                Some(k) => self.hist.counts[k] += 1.0,
-                None => self.hist.outside += 1,
-            }
-        }
+        let bins: Vec<_> = vectors.par_iter().map(|v| self.vector_bin(*v)).collect();
+        bins.into_iter().flatten().for_each(|bin| self.count(bin));
     }
 
     /// Empty the counts.

@@ -96,10 +96,15 @@ impl NeighbourGrains<'_> {
     /// Whether the bounding circles of `a` and `b` (minimum image) are within the skin.
     #[inline]
     pub fn within_reach(&self, a: usize, b: usize) -> bool {
+        self.shift_within_reach(a, b).is_some()
+    }
+    /// The minimum-image shift of `b` towards `a` (m) when their circles are within the skin.
+    #[inline]
+    fn shift_within_reach(&self, a: usize, b: usize) -> Option<f64> {
         let (ba, bb) = (&self.bodies[a], &self.bodies[b]);
-        let d = bb.x + DVec2::new(self.shift(a, b), 0.0) - ba.x;
+        let shift = self.shift(a, b);
         let reach = ba.radius + bb.radius + self.skin;
-        d.length_squared() <= reach * reach
+        ((bb.x + DVec2::new(shift, 0.0) - ba.x).length_squared() <= reach * reach).then_some(shift)
     }
 }
 
@@ -134,12 +139,7 @@ impl PairSink<'_> {
         if a == b || (g.is_wall_member(a) && g.is_wall_member(b)) {
             return;
         }
-        let shift = g.shift(a, b);
-        let (ba, bb) = (&g.bodies[a], &g.bodies[b]);
-        let reach = ba.radius + bb.radius + g.skin;
-        if (bb.x + DVec2::new(shift, 0.0) - ba.x).length_squared() > reach * reach {
-            return;
-        }
+        let Some(shift) = g.shift_within_reach(a, b) else { return };
         let (large_a, large_b) = (g.radius(a) > g.large, g.radius(b) > g.large);
         if large_a != large_b && g.periodic.is_none() {
             let (l, m) = if large_a { (a, b) } else { (b, a) };
