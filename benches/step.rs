@@ -259,11 +259,19 @@ fn main() {
         }
         return;
     }
-    // One run of the shear phase, for profilers: `--profile-shear STEPS THREADS`.
+    // One run of the shear phase, for profilers: `--profile-shear STEPS THREADS [MODE]`, MODE
+    // `sample` (default: measuring every 80 steps), `sync` (run(80) calls, no measuring: a
+    // synchronisation with the ECS every 80 steps) or `none` (one run call, no measuring).
     if let Some(k) = args.iter().position(|a| a == "--profile-shear") {
         let steps: u64 = args[k + 1].parse().unwrap();
         let threads: usize = args[k + 2].parse().unwrap();
-        let (r, _) = rate(|| shear(threads, true), 0, steps, 80, 1);
+        let (measure, chunk) = match args.get(k + 3).map(String::as_str) {
+            None | Some("sample") => (true, 80),
+            Some("sync") => (false, 80),
+            Some("none") => (false, steps),
+            Some(other) => panic!("--profile-shear mode {other}: expected sample, sync or none"),
+        };
+        let (r, _) = rate(|| shear(threads, measure), 0, steps, chunk, 1);
         println!("{r:.4e} particle-steps/s");
         return;
     }

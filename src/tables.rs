@@ -102,6 +102,14 @@ pub fn pair_key(id_a: u32, id_b: u32) -> u64 {
     ((a as u64) << 32) | b as u64
 }
 
+/// The items sorted by a key that is unique to each (a [`pair_key`]), each key computed once
+/// (not once per comparison, through the item's references).
+pub fn sorted_by_unique_key<T>(items: impl Iterator<Item = T>, key: impl Fn(&T) -> u64) -> Vec<T> {
+    let mut keyed: Vec<(u64, T)> = items.map(|t| (key(&t), t)).collect();
+    keyed.sort_unstable_by_key(|k| k.0);
+    keyed.into_iter().map(|k| k.1).collect()
+}
+
 /// Index from grain pair to contact entity. Only looked up, never iterated (iteration
 /// order of a hash map is not deterministic).
 #[derive(Resource, Default, Debug)]

@@ -21,6 +21,7 @@ impl Engine {
         let mut parts = vec![
             ("pairs (listed pairs with their contact state)", bytes(&self.pairs)),
             ("pair forces (force and torque on each end)", bytes(&self.pair_forces)),
+            ("pair records (geometry and force for the ECS, synchronisation steps only)", bytes(&self.records)),
             ("listed (the last build's candidate pairs)", bytes(&self.listed)),
             (
                 "incidence (each grain's pairs)",

@@ -54,7 +54,7 @@ pub(crate) use neighbours::Strategy;
 pub use neighbours::{
     AllPairs, CellList, LARGE_RADIUS_FACTOR, ListedPair, NeighbourGrains, NeighbourStrategy, PairSink,
 };
-pub use pairs::{AREA_FLOOR_FRACTION, Pair, PairForce, PairOutcome, contact_geometry};
+pub use pairs::{AREA_FLOOR_FRACTION, Pair, PairForce, PairOutcome, PairRecord, contact_geometry};
 pub use walls::{WallState, advance_wall};
 
 use crate::laws::ContactModel;
@@ -100,6 +100,9 @@ pub struct Engine {
     pub(crate) walls: Vec<WallState>,
     pub(crate) pairs: Vec<Pair>,
     pub(crate) pair_forces: Vec<PairForce>,
+    /// Each pair's geometry and force at a synchronisation step, for the ECS (empty between
+    /// synchronisations).
+    pub(crate) records: Vec<PairRecord>,
     pub(crate) incidence_fill: Vec<u32>,
     pub(crate) listed: Vec<ListedPair>,
     pub(crate) neighbours: neighbours::Strategy,
@@ -214,17 +217,31 @@ impl Engine {
             dt: self.dt,
             skip_separated: self.skip_separated,
             reuse_crossings: self.reuse_crossings,
-            record: self.due,
             penetration: self.due || law.uses_penetration(),
         };
         self.pair_forces.resize(self.pairs.len(), PairForce::default());
+        let record = self.due;
+        if record {
+            self.records.clear();
+            self.records.resize(self.pairs.len(), PairRecord::default());
+        }
+        let records = DisjointSlice::new(&mut self.records);
         self.pairs
             .par_chunks_mut(PAIR_CHUNK)
             .zip(self.pair_forces.par_chunks_mut(PAIR_CHUNK))
-            .map(|(chunk, out)| {
+            .enumerate()
+            .map(|(c, (chunk, out))| {
                 let (mut n, mut power) = ([0u64; 6], ContactPower::default());
-                for (p, o) in chunk.iter_mut().zip(out) {
-                    n[pairs::evaluate(p, o, &ctx, &mut power) as usize] += 1;
+                if record {
+                    // SAFETY: each chunk of pairs has its own range of records.
+                    let rec = unsafe { records.range(c * PAIR_CHUNK, c * PAIR_CHUNK + chunk.len()) };
+                    for ((p, o), r) in chunk.iter_mut().zip(out).zip(rec) {
+                        n[pairs::evaluate(p, o, Some(r), &ctx, &mut power) as usize] += 1;
+                    }
+                } else {
+                    for (p, o) in chunk.iter_mut().zip(out) {
+                        n[pairs::evaluate(p, o, None, &ctx, &mut power) as usize] += 1;
+                    }
                 }
                 (n, power)
             })
@@ -420,7 +437,7 @@ impl Engine {
             let mut p = Pair::new(l.i, l.j, l.periods0, l.key);
             if k < old.len() && old[k].key == l.key {
                 let o = &old[k];
-                (p.active, p.xi, p.entity, p.geometry, p.force) = (o.active, o.xi, o.entity, o.geometry, o.force);
+                (p.active, p.xi, p.entity) = (o.active, o.xi, o.entity);
                 (p.ref_d, p.ref_angles, p.budget, p.crossings) = (o.ref_d, o.ref_angles, o.budget, o.crossings);
                 k += 1;
             }

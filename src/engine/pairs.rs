@@ -74,9 +74,16 @@ pub struct Pair {
     pub xi: f64,
     /// The contact's entity, if it has been given one at a synchronisation.
     pub entity: Option<Entity>,
-    /// Contact geometry of the last synchronisation step (valid when `active` then).
+}
+
+/// What a synchronisation writes into a contact's components: its geometry and force of
+/// that step (valid when the pair is in contact). Kept apart from [`Pair`] and only at
+/// synchronisation steps: between them the contact components hold the last ones.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PairRecord {
+    /// Contact geometry.
     pub geometry: ContactGeometry,
-    /// Contact force on `j` of the last synchronisation step (valid when `active` then).
+    /// Contact force on `j`.
     pub force: ContactForce,
 }
 
@@ -109,8 +116,6 @@ impl Pair {
             crossings: None,
             xi: 0.0,
             entity: None,
-            geometry: ContactGeometry::default(),
-            force: ContactForce::default(),
         }
     }
 
@@ -149,9 +154,6 @@ pub struct PairContext<'a, L> {
     pub skip_separated: bool,
     /// Whether a contact's crossings are kept while they must hold.
     pub reuse_crossings: bool,
-    /// Whether to keep each contact's geometry and force in its pair (for the ECS: only at
-    /// synchronisation steps).
-    pub record: bool,
     /// Whether to compute each overlap's extent along its normal
     /// ([`ContactGeometry::penetration`]: for the ECS at synchronisations, and for a law that
     /// reads it).
@@ -234,10 +236,13 @@ fn detect(
 /// crossings hold: the overlap is computed from them, with the one formula discovery uses
 /// too). Either way the numbers are those of a full detection (tests compare the two). The
 /// budget is reduced by [`WAKE_MARGIN`] × the radii, far above the round-off of the vertices.
-#[inline]
+///
+/// `record` (synchronisation steps only) receives a contact's geometry and force for the ECS.
+#[inline(always)]
 pub fn evaluate<L: ContactModel>(
     p: &mut Pair,
     out: &mut PairForce,
+    record: Option<&mut PairRecord>,
     c: &PairContext<L>,
     power: &mut ContactPower,
 ) -> PairOutcome {
@@ -309,9 +314,8 @@ pub fn evaluate<L: ContactModel>(
     // Torques as `ForceAccumulator::add` forms them: l × F with l = point − centre.
     let (li, lj) = (g.point - bi.x, g.point - xj);
     out.ends = [(-f, li.x * (-f.y) - li.y * (-f.x)), (f, lj.x * f.y - lj.y * f.x)];
-    if c.record {
-        p.force = ContactForce { normal, tangential, vector: f, sliding };
-        p.geometry = g;
+    if let Some(r) = record {
+        *r = PairRecord { geometry: g, force: ContactForce { normal, tangential, vector: f, sliding } };
     }
     if g.contained {
         PairOutcome::Contained

@@ -283,7 +283,11 @@ impl Engine {
             }
         }
         let period = self.periodic.map_or(0.0, |p| p.width);
-        for p in &mut self.pairs {
+        // This step's geometry and force of every contact (the pair stage filled them); the
+        // buffer is released once they are in the components.
+        let records = std::mem::take(&mut self.records);
+        assert_eq!(records.len(), self.pairs.len(), "a synchronisation without this step's pair records");
+        for (p, r) in self.pairs.iter_mut().zip(&records) {
             match (p.active, p.entity) {
                 (true, entity) => {
                     let pair = ContactPair {
@@ -300,12 +304,12 @@ impl Engine {
                     match existing {
                         Some((mut cp, mut cg, mut xi, mut cf)) => {
                             *cp = pair;
-                            *cg = p.geometry;
+                            *cg = r.geometry;
                             xi.0 = p.xi;
-                            *cf = p.force;
+                            *cf = r.force;
                         }
                         None => {
-                            let e = world.spawn((Contact, pair, p.geometry, TangentialSpring(p.xi), p.force)).id();
+                            let e = world.spawn((Contact, pair, r.geometry, TangentialSpring(p.xi), r.force)).id();
                             p.entity = Some(e);
                             world.resource_mut::<ContactIndex>().0.insert(p.key, e);
                         }

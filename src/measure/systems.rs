@@ -212,9 +212,10 @@ pub fn measure_micro(
     let mut n_contacts = 0;
     polar.branch.clear();
     // In pair-id order: the per-grain sums must not depend on the entities' storage order.
-    let mut by_pair: Vec<_> =
-        contacts.iter().filter(|(p, _)| (p.slot_i as usize) < n && (p.slot_j as usize) < n).collect();
-    by_pair.sort_unstable_by_key(|(p, _)| crate::tables::pair_key(p.id_i, p.id_j));
+    let by_pair = crate::tables::sorted_by_unique_key(
+        contacts.iter().filter(|(p, _)| (p.slot_i as usize) < n && (p.slot_j as usize) < n),
+        |(p, _)| crate::tables::pair_key(p.id_i, p.id_j),
+    );
     let ends = |pair: &ContactPair| {
         let (i, j) = (pair.slot_i as usize, pair.slot_j as usize);
         [(i, table.position[i]), (j, table.position[j] + pair.shift)]

@@ -239,8 +239,8 @@ pub fn measure_macro(
     }
     // Sums over contacts run in pair-id order: the contact entities' storage order depends on
     // when the step last wrote them, the sums' last bits must not.
-    let mut by_pair: Vec<_> = forces.iter().collect();
-    by_pair.sort_unstable_by_key(|(p, _, _)| crate::tables::pair_key(p.id_i, p.id_j));
+    let by_pair =
+        crate::tables::sorted_by_unique_key(forces.iter(), |(p, _, _)| crate::tables::pair_key(p.id_i, p.id_j));
     let (face_bottom, face_top) = contact_surfaces(g, &table, by_pair.iter().copied()).unwrap_or((yb, yt));
     let stress_height = face_top - face_bottom;
     let stress = stress_of_contacts(
