@@ -241,8 +241,48 @@ proptest! {
     }
 }
 
+/// A polygon's centroid and the largest distance of a vertex from it, m.
+fn bounding_circle(p: &[DVec2]) -> (DVec2, f64) {
+    let c = polygon_centroid(p);
+    (c, p.iter().map(|v| (*v - c).length()).fold(0.0, f64::max))
+}
+
+/// Distance from `v` to the boundary of `p` (the nearest point of any edge), m.
+fn distance_to_boundary(v: DVec2, p: &[DVec2]) -> f64 {
+    (0..p.len())
+        .map(|k| {
+            let (s, e) = (p[k], p[(k + 1) % p.len()]);
+            let t = ((v - s).dot(e - s) / (e - s).length_squared()).clamp(0.0, 1.0);
+            (v - (s + (e - s) * t)).length()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 6000, ..ProptestConfig::default() })]
+
+    /// With the bounding circles (the vertices outside the other's circle not tested against
+    /// its edges) the discovery finds the same topology, or declines alike, and its
+    /// clearance is still a lower bound of how far every vertex lies from the other
+    /// polygon's boundary (measured here point to segment).
+    #[test]
+    fn discovery_within_the_circles_finds_the_same_topology((a, b, sx, _, _, _) in poly_strategy()) {
+        let shift = DVec2::new(sx.round() * 3.0, 0.0);
+        let b_home = moved(&b, -shift);
+        let full = discover(&a, &b_home, shift);
+        let culled = discover_within(&a, Some(bounding_circle(&a)), &b_home, Some(bounding_circle(&b_home)), shift);
+        match (full, culled) {
+            (Discovery::TwoCrossings(t, _), Discovery::TwoCrossings(u, d)) => {
+                prop_assert_eq!(t, u);
+                let nearest = a.iter().map(|v| distance_to_boundary(*v, &b))
+                    .chain(b.iter().map(|v| distance_to_boundary(*v, &a)))
+                    .fold(f64::INFINITY, f64::min);
+                prop_assert!(d >= 0.0 && d <= nearest * (1.0 + 1e-9) + 1e-12, "clearance {d}, nearest vertex {nearest}");
+            }
+            (Discovery::Other, Discovery::Other) => {}
+            (f, c) => prop_assert!(false, "from the edges {f:?}, within the circles {c:?}"),
+        }
+    }
 
     /// Where two boundaries cross twice, the overlap from the crossing edges equals the clip
     /// (to 1e-12 of the size); elsewhere the discovery declines and the clip is used.
@@ -258,7 +298,13 @@ proptest! {
             if let Some(o) = o {
                 prop_assert!(same_overlap(reference, Some(o), 1.0).is_ok(), "{}", same_overlap(reference, Some(o), 1.0).unwrap_err());
                 let r = reference.unwrap();
-                prop_assert!((r.penetration - o.penetration).abs() <= 1e-12, "penetration {} vs {}", r.penetration, o.penetration);
+                // The extent is measured along the normal, the contact line's perpendicular:
+                // a round-off ε in the crossing points turns it by ε/|S| and moves the extent
+                // by its length times that, so a short line (a vertex barely across the
+                // other's edge: |S| = 3.7e-5 for an extent of 1.34 in the saved case) magnifies
+                // the round-off by extent/|S|.
+                let tol = 1e-12 * (1.0 + r.penetration / r.chord.length());
+                prop_assert!((r.penetration - o.penetration).abs() <= tol, "penetration {} vs {} (tolerance {tol})", r.penetration, o.penetration);
             }
         }
     }

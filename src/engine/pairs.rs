@@ -17,7 +17,7 @@ use super::bodies::Body;
 use super::hooks::{ContactMut, ContactPower, PairHook};
 use crate::components::{ContactForce, ContactGeometry};
 use crate::geometry::{
-    Crossings, Discovery, Overlap, OverlapKind, discover, overlap_convex_within, overlap_from_crossings,
+    Crossings, Discovery, Overlap, OverlapKind, discover_within, overlap_convex_within, overlap_from_crossings,
     separation_lower_bound,
 };
 use crate::laws::{ContactModel, Kinematics};
@@ -204,14 +204,15 @@ fn detect(
     va: &[DVec2],
     vb: &[DVec2],
     shift: DVec2,
-    bi: &Body,
+    (bi, bj): (&Body, &Body),
     d: DVec2,
     extent: bool,
 ) -> Option<Overlap> {
     if d.length_squared() > p.reach * p.reach {
         return None;
     }
-    if let Discovery::TwoCrossings(t, clearance) = discover(va, vb, shift)
+    let circles = (Some((bi.x, bi.radius)), Some((bj.x, bj.radius)));
+    if let Discovery::TwoCrossings(t, clearance) = discover_within(va, circles.0, vb, circles.1, shift)
         && let Some(o) = overlap_from_crossings(va, vb, shift, &t, p.area_floor, extent)
     {
         p.crossings = Some(t);
@@ -272,7 +273,7 @@ pub fn evaluate<L: ContactModel>(
         Some(o) => Some(o),
         None => {
             (p.ref_d, p.ref_angles) = (d, (bi.angle, bj.angle));
-            detect(p, va, vb, shift, bi, d, c.penetration)
+            detect(p, va, vb, shift, (bi, bj), d, c.penetration)
         }
     };
     let Some(o) = overlap else {

@@ -10,12 +10,11 @@
 //! crossing is where an edge of one meets the line of an edge of the other, with the
 //! clip's formula `t = d₀/(d₀ − d₁)`.
 //!
-//! [`discover`] finds the topology and a **clearance**: a lower bound of how far any vertex
-//! lies from the other polygon's boundary. The topology is a function of which vertices lie
-//! inside the other polygon, and a vertex changes side only by crossing that boundary; so
-//! while the two polygons have moved, relative to each other, by less than the clearance,
-//! the topology holds and [`overlap_from_crossings`] gives the overlap — the same numbers a
-//! new discovery would give, since the geometry is always computed by this one formula.
+//! [`discover`](super::discover) finds the topology and a clearance
+//! ([`super::discovery`]); while the polygons have moved, relative to each other, by less
+//! than the clearance, the topology holds and [`overlap_from_crossings`] gives the overlap —
+//! the same numbers a new discovery would give, since the geometry is always computed by
+//! this one formula.
 
 use glam::DVec2;
 
@@ -37,7 +36,7 @@ pub struct Crossings {
     pub b_out: u8,
 }
 
-/// What [`discover`] found.
+/// What [`discover`](super::discover) found.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Discovery {
     /// Two crossings, with the topology and its clearance (m).
@@ -47,181 +46,27 @@ pub enum Discovery {
 }
 
 #[inline]
-fn next(k: usize, n: usize) -> usize {
+pub(super) fn next(k: usize, n: usize) -> usize {
     if k + 1 == n { 0 } else { k + 1 }
 }
 
-/// Vertex count up to which [`discover`] works on 8 × 8 tables (most grains).
-const SMALL: usize = 8;
-
-/// Signed distances (unnormalised: × edge length) of the vertices of `p + sp` to the edge
-/// lines of `q + sq`, positive inside; whether each vertex is inside; its clearance (m).
-/// Each edge's start, direction and inverse length are formed once per call, by the
-/// operations a vertex would use, so the distances are those of forming them per vertex.
-fn classify<const N: usize>(
-    p: &[DVec2],
-    sp: DVec2,
-    q: &[DVec2],
-    sq: DVec2,
-    d: &mut [[f64; N]; N],
-    inside: &mut [bool; N],
-) -> Option<f64> {
-    let nq = q.len();
-    let (mut start, mut dir, mut inv_len) = ([DVec2::ZERO; N], [DVec2::ZERO; N], [0.0; N]);
-    for k in 0..nq {
-        let l = (q[next(k, nq)] - q[k]).length();
-        if !(l > 0.0) || !l.is_finite() {
-            return None;
-        }
-        inv_len[k] = 1.0 / l;
-        start[k] = q[k] + sq;
-        dir[k] = (q[next(k, nq)] + sq) - start[k];
+/// The edge of `p` that starts at vertex `k`: its two ends.
+#[inline(always)]
+fn edge(p: &[DVec2], k: usize) -> (DVec2, DVec2) {
+    match (p.get(k), p.get(k + 1)) {
+        (Some(&s), Some(&e)) => (s, e),
+        (Some(&s), None) => (s, p[0]),
+        _ => panic!("edge {k} of a polygon of {} vertices", p.len()),
     }
-    let mut clearance = f64::INFINITY;
-    for ((v, row), inside) in p.iter().zip(d.iter_mut()).zip(inside.iter_mut()) {
-        let v = *v + sp;
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let edges = start[..nq].iter().zip(&dir[..nq]).zip(&inv_len[..nq]);
-        for (out, ((e0, dir), inv_len)) in row[..nq].iter_mut().zip(edges) {
-            let c = cross(*dir, v - *e0);
-            *out = c;
-            let s = c * inv_len;
-            // As `min` and `max`, the comparisons keep the running bound for a NaN.
-            if s < lo {
-                lo = s;
-            }
-            if -s > hi {
-                hi = -s;
-            }
-        }
-        *inside = lo >= 0.0;
-        // Inside: distance to the boundary is the smallest edge distance; outside: the
-        // distance to the polygon is at least the largest violation.
-        clearance = clearance.min(if *inside { lo } else { hi });
-    }
-    Some(clearance)
-}
-
-/// The one edge of `p` entered (`entering`) or left by the boundary crossing, found by
-/// Cyrus–Beck on the segment `p[s] → p[s+1]` against `q`: the edge of `q` with the largest
-/// entry (smallest exit) parameter.
-fn crossed_edge<const N: usize>(d: &[[f64; N]; N], s: usize, e: usize, nq: usize, entering: bool) -> Option<usize> {
-    let mut best: Option<(usize, f64)> = None;
-    for k in 0..nq {
-        let (d0, d1) = (d[s][k], d[e][k]);
-        let crosses = if entering { d0 < 0.0 && d1 >= 0.0 } else { d0 >= 0.0 && d1 < 0.0 };
-        if !crosses {
-            continue;
-        }
-        let t = d0 / (d0 - d1);
-        let better = match best {
-            None => true,
-            Some((_, b)) => {
-                if entering {
-                    t > b
-                } else {
-                    t < b
-                }
-            }
-        };
-        if better {
-            best = Some((k, t));
-        }
-    }
-    best.map(|b| b.0)
-}
-
-/// The single out→in and in→out transitions of a cyclic inside/outside sequence: the
-/// indices of the edges `(i → i+1)` where they happen. `None` unless there is exactly one
-/// of each.
-fn transitions(inside: &[bool]) -> Option<(usize, usize)> {
-    let n = inside.len();
-    let (mut enter, mut leave) = (None, None);
-    for i in 0..n {
-        match (inside[i], inside[next(i, n)]) {
-            (false, true) if enter.replace(i).is_some() => {
-                return None;
-            }
-            (true, false) if leave.replace(i).is_some() => {
-                return None;
-            }
-            _ => {}
-        }
-    }
-    Some((enter?, leave?))
-}
-
-/// Find the two-crossing topology of `a` and `b + shift`, if that is what they form.
-pub fn discover(a: &[DVec2], b: &[DVec2], shift: DVec2) -> Discovery {
-    let (na, nb) = (a.len(), b.len());
-    if na < 3 || nb < 3 || na > MAX_CROSSING_VERTICES || nb > MAX_CROSSING_VERTICES {
-        return Discovery::Other;
-    }
-    if na <= SMALL && nb <= SMALL {
-        discover_in::<SMALL>(a, b, shift)
-    } else {
-        discover_in::<MAX_CROSSING_VERTICES>(a, b, shift)
-    }
-}
-
-/// [`discover`] on `N × N` tables (`N` at least both vertex counts).
-fn discover_in<const N: usize>(a: &[DVec2], b: &[DVec2], shift: DVec2) -> Discovery {
-    let (na, nb) = (a.len(), b.len());
-    let mut da = [[0.0; N]; N];
-    let mut db = [[0.0; N]; N];
-    let (mut in_a, mut in_b) = ([false; N], [false; N]);
-    // da[i][k]: a's vertex i against b's edge k; db[j][k]: b's vertex j against a's edge k.
-    let Some(ca) = classify(a, DVec2::ZERO, b, shift, &mut da, &mut in_a) else { return Discovery::Other };
-    let Some(cb) = classify(b, shift, a, DVec2::ZERO, &mut db, &mut in_b) else { return Discovery::Other };
-    let (in_a, in_b) = (&in_a[..na], &in_b[..nb]);
-    let (a_count, b_count) = (in_a.iter().filter(|x| **x).count(), in_b.iter().filter(|x| **x).count());
-    if a_count == na || b_count == nb || a_count + b_count == 0 {
-        return Discovery::Other; // contained, or no vertex inside (apart or crossed like an X)
-    }
-    // a's transitions give a_in, a_out; b's give b_out (b enters a at X_out) and b_in.
-    let ta = if a_count > 0 { Some(transitions(in_a)) } else { None };
-    let tb = if b_count > 0 { Some(transitions(in_b)) } else { None };
-    let (a_in, a_out, b_in, b_out) = match (ta, tb) {
-        (Some(Some((ai, ao))), Some(Some((bo, bi)))) => {
-            // The edges of b that a's crossing edges actually meet must be b's own
-            // transitions; otherwise the boundaries cross more than twice.
-            let k = crossed_edge(&da, ai, next(ai, na), nb, true);
-            let l = crossed_edge(&da, ao, next(ao, na), nb, false);
-            if k != Some(bi) || l != Some(bo) {
-                return Discovery::Other;
-            }
-            (ai, ao, bi, bo)
-        }
-        (Some(Some((ai, ao))), None) => {
-            // No vertex of b inside a: both crossings on one edge of b.
-            let Some(k) = crossed_edge(&da, ai, next(ai, na), nb, true) else { return Discovery::Other };
-            let Some(l) = crossed_edge(&da, ao, next(ao, na), nb, false) else { return Discovery::Other };
-            if k != l {
-                return Discovery::Other;
-            }
-            (ai, ao, k, k)
-        }
-        (None, Some(Some((bo, bi)))) => {
-            let Some(k) = crossed_edge(&db, bo, next(bo, nb), na, true) else { return Discovery::Other };
-            let Some(l) = crossed_edge(&db, bi, next(bi, nb), na, false) else { return Discovery::Other };
-            if k != l {
-                return Discovery::Other;
-            }
-            (l, k, bi, bo)
-        }
-        _ => return Discovery::Other,
-    };
-    let t = Crossings { a_in: a_in as u8, b_in: b_in as u8, a_out: a_out as u8, b_out: b_out as u8 };
-    Discovery::TwoCrossings(t, ca.min(cb))
 }
 
 /// Where `a`'s edge `ka` meets the line of `b`'s edge `kb` (`b` shifted), by the clip's
 /// formula; `None` if the edge does not cross the line.
 #[inline(always)]
 fn crossing_point(a: &[DVec2], ka: usize, b: &[DVec2], kb: usize, shift: DVec2) -> Option<DVec2> {
-    let (p, q) = (a[ka], a[next(ka, a.len())]);
-    let e0 = b[kb] + shift;
-    let dir = b[next(kb, b.len())] + shift - e0;
+    let ((p, q), (b0, b1)) = (edge(a, ka), edge(b, kb));
+    let e0 = b0 + shift;
+    let dir = b1 + shift - e0;
     let (dp, dq) = (cross(dir, p - e0), cross(dir, q - e0));
     if (dp >= 0.0) == (dq >= 0.0) {
         return None;
