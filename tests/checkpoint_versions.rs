@@ -4,9 +4,10 @@
 //!   a run completed at γ = 0.2; how it was made: `tests/fixtures/README.md`), extended to
 //!   γ = 0.4, ends in the state of the straight run to γ = 0.4, and in the state pinned
 //!   when the fixture was made;
-//! * a campaign checkpoint written by an earlier build (`docs/runs/iso-dt25`, stopped at
-//!   γ = 6.26), extended by 589 steps, ends in the state the build of `cb4e99f` reached
-//!   from it (`bbc117a5530ea3f1`, measured with that build and with this one);
+//! * a campaign checkpoint written by an earlier build (`docs/runs/iso-dt25` as it stopped at
+//!   γ = 6.26, kept as `tests/fixtures/iso-dt25-g6.26/`), extended by 589 steps, ends in the
+//!   state the build of `cb4e99f` reached from it (`bbc117a5530ea3f1`, measured with that
+//!   build and with this one);
 //! * a checkpoint claiming a later format version is refused with the versions this build
 //!   reads, exit code 2.
 
@@ -65,7 +66,7 @@ fn polydem(args: &[&str], dir: &Path) -> std::process::Output {
 
 #[test]
 fn a_campaign_checkpoint_of_an_earlier_build_continues_to_that_builds_state() {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/runs/iso-dt25").join(FILE_NAME);
+    let file = fixture().join("iso-dt25-g6.26").join(FILE_NAME);
     let dir = copy_checkpoint(&file, "campaign");
     let out = polydem(&["resume", "--quiet", "--strain", "6.3015", "--steady-from", "0"], &dir);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
