@@ -68,6 +68,9 @@ impl<const N: usize> Edges<N> {
     }
 }
 
+/// A polygon's bounding circle: its centre and radius, m.
+pub type BoundingCircle = (DVec2, f64);
+
 /// Margin by which a bounding circle is widened before a vertex outside it is taken to be
 /// outside the polygon (relative to the radius; far above the vertices' round-off).
 const CULL_MARGIN: f64 = 1e-9;
@@ -81,7 +84,7 @@ fn classify<const N: usize>(
     p: &[DVec2],
     sp: DVec2,
     q: &Edges<N>,
-    circle: Option<(DVec2, f64)>,
+    circle: Option<BoundingCircle>,
     d: &mut [[f64; N]; N],
     inside: &mut [bool; N],
     culled: &mut [bool; N],
@@ -182,9 +185,9 @@ pub fn discover(a: &[DVec2], b: &[DVec2], shift: DVec2) -> Discovery {
 /// a vertex, its distance to the circle instead of its largest edge violation).
 pub fn discover_within(
     a: &[DVec2],
-    a_circle: Option<(DVec2, f64)>,
+    a_circle: Option<BoundingCircle>,
     b: &[DVec2],
-    b_circle: Option<(DVec2, f64)>,
+    b_circle: Option<BoundingCircle>,
     shift: DVec2,
 ) -> Discovery {
     let (na, nb) = (a.len(), b.len());
@@ -193,21 +196,21 @@ pub fn discover_within(
     }
     let b_circle = b_circle.map(|(c, r)| (c + shift, r));
     if na <= SMALL && nb <= SMALL {
-        discover_in::<SMALL>(a, a_circle, b, b_circle, shift)
+        discover_in::<SMALL>(a, b, [a_circle, b_circle], shift)
     } else {
-        discover_in::<MAX_CROSSING_VERTICES>(a, a_circle, b, b_circle, shift)
+        discover_in::<MAX_CROSSING_VERTICES>(a, b, [a_circle, b_circle], shift)
     }
 }
 
-/// [`discover_within`] on `N × N` tables (`N` at least both vertex counts; `b_circle`
-/// shifted).
+/// [`discover_within`] on `N × N` tables (`N` at least both vertex counts; the circles of
+/// `a` and of `b`, `b`'s shifted).
 fn discover_in<const N: usize>(
     a: &[DVec2],
-    a_circle: Option<(DVec2, f64)>,
     b: &[DVec2],
-    b_circle: Option<(DVec2, f64)>,
+    circles: [Option<BoundingCircle>; 2],
     shift: DVec2,
 ) -> Discovery {
+    let [a_circle, b_circle] = circles;
     let (na, nb) = (a.len(), b.len());
     let mut da = [[0.0; N]; N];
     let mut db = [[0.0; N]; N];

@@ -12,7 +12,7 @@ mod separation;
 
 pub use clip::{STACK_VERTICES, overlap_convex_shifted, overlap_convex_within};
 pub use crossing::{Crossings, Discovery, MAX_CROSSING_VERTICES, overlap_from_crossings};
-pub use discovery::{discover, discover_within};
+pub use discovery::{BoundingCircle, discover, discover_within};
 pub use overlap::{Overlap, OverlapKind, overlap_convex};
 pub use polygon::{
     MassProperties, Polygon, PolygonError, is_convex_ccw, mass_properties, polygon_area, polygon_centroid, rectangle,
