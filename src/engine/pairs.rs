@@ -262,35 +262,37 @@ pub fn evaluate<L: ContactModel>(
     let (a0, a1) = c.ranges[i];
     let (b0, b1) = c.ranges[j];
     let (va, vb) = (&c.vertices[a0 as usize..a1 as usize], &c.vertices[b0 as usize..b1 as usize]);
-    let known = match p.crossings {
-        Some(t) if p.active && holds && c.reuse_crossings => {
-            overlap_from_crossings(va, vb, shift, &t, p.area_floor, c.penetration)
+    // The geometry, from the kept crossings while they hold, else from a full detection.
+    let mut reused = false;
+    let g = 'geometry: {
+        if let Some(t) = p.crossings
+            && p.active
+            && holds
+            && c.reuse_crossings
+            && let Some(o) = overlap_from_crossings(va, vb, shift, &t, p.area_floor, c.penetration)
+        {
+            reused = true;
+            break 'geometry contact_geometry(&o);
         }
-        _ => None,
-    };
-    let reused = known.is_some();
-    let overlap = match known {
-        Some(o) => Some(o),
-        None => {
-            (p.ref_d, p.ref_angles) = (d, (bi.angle, bj.angle));
-            detect(p, va, vb, shift, (bi, bj), d, c.penetration)
+        (p.ref_d, p.ref_angles) = (d, (bi.angle, bj.angle));
+        match detect(p, va, vb, shift, (bi, bj), d, c.penetration) {
+            Some(o) => contact_geometry(&o),
+            None => {
+                p.active = false;
+                p.xi = 0.0;
+                p.crossings = None;
+                *out = PairForce::default();
+                let circles_apart = d.length_squared() > p.reach * p.reach;
+                let gap = if circles_apart { d.length() - p.reach } else { separation_lower_bound(va, vb, shift) };
+                p.budget = gap - WAKE_MARGIN * p.reach;
+                return if circles_apart { PairOutcome::CirclesApart } else { PairOutcome::Apart };
+            }
         }
-    };
-    let Some(o) = overlap else {
-        p.active = false;
-        p.xi = 0.0;
-        p.crossings = None;
-        *out = PairForce::default();
-        let circles_apart = d.length_squared() > p.reach * p.reach;
-        let gap = if circles_apart { d.length() - p.reach } else { separation_lower_bound(va, vb, shift) };
-        p.budget = gap - WAKE_MARGIN * p.reach;
-        return if circles_apart { PairOutcome::CirclesApart } else { PairOutcome::Apart };
     };
     if !p.active {
         p.active = true;
         p.xi = 0.0;
     }
-    let g = contact_geometry(&o);
     let m = &c.materials[p.material as usize];
     let vi = point_velocity(bi.v, bi.w, g.point - bi.x);
     let vj = point_velocity(bj.v, bj.w, g.point - xj);

@@ -77,7 +77,7 @@ fn crossing_point(a: &[DVec2], ka: usize, b: &[DVec2], kb: usize, shift: DVec2) 
 /// The overlap of `a` and `b + shift` for the topology `t` (`area_floor` in m², as for the
 /// clip). `None` when the crossings are no longer there or the result is degenerate: the
 /// caller clips instead. `extent`: whether to compute [`Overlap::penetration`] (else 0).
-#[inline]
+#[inline(always)]
 pub fn overlap_from_crossings(
     a: &[DVec2],
     b: &[DVec2],
