@@ -210,32 +210,33 @@ impl Engine {
     /// [`GrainTable`] from the predicted state of this step.
     pub(crate) fn fill_grain_table(&self, world: &mut World) {
         let mut t = world.resource_mut::<GrainTable>();
-        t.clear();
-        for (k, b) in self.bodies.iter().enumerate() {
-            let (v0, v1) = self.ranges[k];
-            let verts = &self.vertices[v0 as usize..v1 as usize];
-            let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
-            for q in verts {
-                lo = lo.min(*q);
-                hi = hi.max(*q);
-            }
-            let start = t.vertices.len() as u32;
-            t.vertices.extend_from_slice(verts);
-            let end = t.vertices.len() as u32;
-            t.vertex_range.push((start, end));
-            t.entity.push(self.entities[k]);
-            t.id.push(self.ids[k]);
-            t.position.push(b.x);
-            t.velocity.push(b.v);
-            t.angular_velocity.push(b.w);
-            t.mass.push(b.mass);
-            t.material.push(b.material);
-            t.wall.push((b.wall != FREE).then(|| self.walls[b.wall as usize].entity));
-            t.aabb_min.push(lo);
-            t.aabb_max.push(hi);
-            t.radius.push(b.radius);
-            t.area.push(b.area);
-        }
+        let t = &mut *t;
+        // The engine's world-frame vertices are already concatenated in slot order.
+        t.vertices.clone_from(&self.vertices);
+        t.vertex_range.clone_from(&self.ranges);
+        t.entity.clone_from(&self.entities);
+        t.id.clone_from(&self.ids);
+        let bodies = &self.bodies;
+        refill(&mut t.position, bodies.iter().map(|b| b.x));
+        refill(&mut t.velocity, bodies.iter().map(|b| b.v));
+        refill(&mut t.angular_velocity, bodies.iter().map(|b| b.w));
+        refill(&mut t.mass, bodies.iter().map(|b| b.mass));
+        refill(&mut t.material, bodies.iter().map(|b| b.material));
+        refill(&mut t.wall, bodies.iter().map(|b| (b.wall != FREE).then(|| self.walls[b.wall as usize].entity)));
+        refill(&mut t.radius, bodies.iter().map(|b| b.radius));
+        refill(&mut t.area, bodies.iter().map(|b| b.area));
+        let boxes = || {
+            self.ranges.iter().map(|&(v0, v1)| {
+                let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+                for q in &self.vertices[v0 as usize..v1 as usize] {
+                    lo = lo.min(*q);
+                    hi = hi.max(*q);
+                }
+                (lo, hi)
+            })
+        };
+        refill(&mut t.aabb_min, boxes().map(|b| b.0));
+        refill(&mut t.aabb_max, boxes().map(|b| b.1));
     }
 
     /// Write the engine's state into the ECS at the end of step `step`.
@@ -357,4 +358,10 @@ impl Engine {
         // The contacts read from the ECS have no forces yet: the force slots start at zero.
         self.pair_forces = vec![PairForce::default(); self.pairs.len()];
     }
+}
+
+/// Replace a column's contents, keeping its allocation.
+fn refill<T>(column: &mut Vec<T>, values: impl Iterator<Item = T>) {
+    column.clear();
+    column.extend(values);
 }

@@ -37,12 +37,53 @@ pub fn world_inertia(body: &Tensor2, angle: f64) -> Tensor2 {
     body.rotated(angle)
 }
 
+/// What a grain's inertia tensor and orientation need of its body-frame shape, formed once
+/// per shape (a shape does not change while a grain moves): its area (m²), its geometric
+/// second moments about the centroid (`∫y² dA`, `∫xy dA`, `∫x² dA`, m⁴) and the long axis of
+/// its body-frame tensor (degrees).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShapeMoments {
+    /// Area, m².
+    pub area: f64,
+    /// `(∫y² dA, ∫xy dA, ∫x² dA)` about the centroid in the body frame, m⁴.
+    pub second: (f64, f64, f64),
+    /// [`long_axis_deg`] of the body-frame tensor, degrees in [0°, 180°).
+    pub long_axis_deg: f64,
+}
+
+impl ShapeMoments {
+    /// The moments of a body-frame shape.
+    pub fn of(shape: &Polygon) -> Self {
+        let unit = mass_properties(&shape.vertices, 1.0);
+        let [iyy, minus_ixy, ixx] = unit.inertia_tensor;
+        let body = Tensor2::from_sym_array(unit.inertia_tensor);
+        Self {
+            area: polygon_area(&shape.vertices),
+            second: (iyy, -minus_ixy, ixx),
+            long_axis_deg: long_axis_deg(&body),
+        }
+    }
+
+    /// The world-frame inertia tensor of a grain of this shape, of `mass` (kg, uniform density
+    /// `mass / area`) turned by `angle` (rad), kg·m².
+    pub fn inertia(&self, angle: f64, mass: f64) -> Tensor2 {
+        let rho = if self.area > 0.0 { mass / self.area } else { 0.0 };
+        let (iyy, ixy, ixx) = self.second;
+        // The products `mass_properties` forms with this density.
+        world_inertia(&Tensor2::from_sym_array([rho * iyy, -rho * ixy, rho * ixx]), angle)
+    }
+
+    /// θ^p of a grain of this shape turned by `angle` (rad): the body tensor's long axis plus
+    /// the rotation, degrees in [0°, 180°).
+    pub fn orientation_deg(&self, angle: f64) -> f64 {
+        fold_axis_deg(self.long_axis_deg + angle.to_degrees())
+    }
+}
+
 /// World-frame inertia tensor of a grain from its body-frame shape, its angle (rad) and its
 /// mass (kg): the density is `mass / area`, uniform. kg·m².
 pub fn grain_inertia(shape: &Polygon, angle: f64, mass: f64) -> Tensor2 {
-    let area = polygon_area(&shape.vertices);
-    let rho = if area > 0.0 { mass / area } else { 0.0 };
-    world_inertia(&polygon_inertia(&shape.vertices, rho), angle)
+    ShapeMoments::of(shape).inertia(angle, mass)
 }
 
 /// The direction of a grain's longest dimension: the eigenvector of the **smallest**
@@ -57,8 +98,7 @@ pub fn long_axis_deg(inertia: &Tensor2) -> f64 {
 /// body tensor plus the rotation, degrees in [0°, 180°). Avoids the round-off of
 /// rotating first, so a rectangle along x at angle `a` gives exactly `a` folded.
 pub fn grain_orientation_deg(shape: &Polygon, angle: f64) -> f64 {
-    let body = polygon_inertia(&shape.vertices, 1.0);
-    fold_axis_deg(long_axis_deg(&body) + angle.to_degrees())
+    ShapeMoments::of(shape).orientation_deg(angle)
 }
 
 /// Mean inertia over grains `I_ij = (1/N_p) Σ_p i^p_ij`, kg·m², and its long axis θ_I.

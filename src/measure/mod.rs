@@ -30,7 +30,7 @@ pub use anisotropy::{Anisotropy, orientation_tensor};
 pub use contacts::{Coordination, coordination};
 pub use fabric::{GrainContacts, GrainFabric, MeanFabric, grain_fabric, grain_fabric_raw, mean_fabric};
 pub use histogram::{Histogram, HistogramAverage, average_density};
-pub use inertia::{MeanInertia, grain_inertia, grain_orientation_deg, long_axis_deg, polygon_inertia};
+pub use inertia::{MeanInertia, ShapeMoments, grain_inertia, grain_orientation_deg, long_axis_deg, polygon_inertia};
 pub use localisation::{BandWidth, Layers, RotationProfile, band_width, band_width_rel};
 pub use memory::{MemoryShare, TessellationNeighbours, memory_share, memory_share_by_height};
 pub use polar::{AngleRange, PolarAverage, PolarHistogram};

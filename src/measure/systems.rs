@@ -27,7 +27,7 @@ use std::collections::HashMap;
 
 use super::fabric::{GrainFabric, MeanFabric, grain_fabric_raw};
 use super::histogram::Histogram;
-use super::inertia::{MeanInertia, grain_inertia, grain_orientation_deg};
+use super::inertia::{MeanInertia, ShapeMoments};
 use super::localisation::{Layers, RotationProfile};
 use super::polar::{AngleRange, PolarAverage, PolarHistogram};
 use super::rotation_stats::{RotationSummary, rotation_pdf, rotation_summary};
@@ -200,7 +200,8 @@ pub fn measure_micro(
     table: Res<GrainTable>,
     reference: Option<Res<RotationReference>>,
     contacts: Query<(&ContactPair, &ContactGeometry), With<Contact>>,
-    grains: Query<(&ParticleId, &Shape, &Angle, &Mass), Without<WallMember>>,
+    grains: Query<(Entity, &ParticleId, Ref<Shape>, &Angle, &Mass), Without<WallMember>>,
+    mut moments: Local<Vec<(Entity, ShapeMoments)>>,
     mut micro: ResMut<MicroTensors>,
     mut per: ResMut<GrainMicro>,
     mut polar: ResMut<PolarDistributions>,
@@ -258,7 +259,19 @@ pub fn measure_micro(
 
     // Per-grain inertia, orientation, rotation by id.
     let mut rows: Vec<_> = grains.iter().collect();
-    rows.sort_by_key(|r| r.0.0);
+    rows.sort_by_key(|r| r.1.0);
+    // Each shape's moments, kept in id order from one measurement to the next and formed
+    // again for a grain that is new at its place or whose shape was replaced.
+    if moments.len() != rows.len() {
+        moments.clear();
+        moments.extend(rows.par_iter().map(|(e, _, shape, _, _)| (*e, ShapeMoments::of(&shape.0))).collect::<Vec<_>>());
+    } else {
+        moments.par_iter_mut().zip(rows.par_iter()).for_each(|(kept, (e, _, shape, _, _))| {
+            if kept.0 != *e || shape.is_changed() {
+                *kept = (*e, ShapeMoments::of(&shape.0));
+            }
+        });
+    }
     per.id.clear();
     per.fabric.clear();
     per.inertia.clear();
@@ -267,11 +280,10 @@ pub fn measure_micro(
     polar.orientation.clear();
     let shapes: Vec<_> = rows
         .par_iter()
-        .map(|(_, shape, angle, mass)| {
-            (grain_inertia(&shape.0, angle.0, mass.0), grain_orientation_deg(&shape.0, angle.0))
-        })
+        .zip(moments.par_iter())
+        .map(|((_, _, _, angle, mass), (_, m))| (m.inertia(angle.0, mass.0), m.orientation_deg(angle.0)))
         .collect();
-    for ((id, _, angle, _), (inertia, theta)) in rows.into_iter().zip(shapes) {
+    for ((_, id, _, angle, _), (inertia, theta)) in rows.into_iter().zip(shapes) {
         per.id.push(*id);
         // Both lists are in id order.
         let at = fabrics.binary_search_by_key(&id.0, |f| f.0);

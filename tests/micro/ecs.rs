@@ -85,6 +85,42 @@ fn micro_measurements_leave_wall_grains_out_and_count_wall_contacts_for_the_grai
 }
 
 #[test]
+fn micro_inertia_follows_a_shape_replaced_between_measurements() {
+    // The measurement keeps each shape's moments from one sample to the next; a grain whose
+    // shape is replaced (here shrunk by 0.9 about its centroid, the same mass: its inertia
+    // × 0.81) must be measured with the new shape, the others with theirs.
+    let (b, _) = packing(false, 1);
+    let mut sim = b.build().unwrap();
+    sim.step();
+    let direct = |sim: &mut Simulation| {
+        let mut q = sim.world.query_filtered::<(&ParticleId, &Shape, &Angle, &Mass), Without<WallMember>>();
+        let mut rows: Vec<_> = q.iter(&sim.world).map(|(id, s, a, m)| (id.0, grain_inertia(&s.0, a.0, m.0))).collect();
+        rows.sort_by_key(|r| r.0);
+        rows.into_iter().map(|r| r.1).collect::<Vec<Tensor2>>()
+    };
+    let expected = direct(&mut sim);
+    assert_eq!(sim.world.resource::<GrainMicro>().inertia, expected);
+    let (target, before) = {
+        let mut q = sim.world.query::<(&ParticleId, &mut Shape)>();
+        let (id, mut shape) = q.iter_mut(&mut sim.world).find(|(id, _)| id.0 == 7).unwrap();
+        let before = polygon_inertia(&shape.0.vertices, 1.0);
+        let smaller = Polygon::new(shape.0.vertices.iter().map(|v| *v * 0.9).collect()).unwrap();
+        shape.0 = std::sync::Arc::new(smaller);
+        (id.0, before)
+    };
+    sim.step();
+    let per = sim.world.resource::<GrainMicro>().clone();
+    assert_eq!(per.inertia, direct(&mut sim), "every grain with its current shape");
+    let r = per.id.iter().position(|id| id.0 == target).unwrap();
+    let mut q = sim.world.query::<(&ParticleId, &Shape, &Angle)>();
+    let (_, shape, angle) = q.iter(&sim.world).find(|(id, _, _)| id.0 == target).unwrap();
+    assert_eq!(per.orientation_deg[r], grain_orientation_deg(&shape.0, angle.0));
+    // Per unit density the shrunk shape has 0.9⁴ of the moments.
+    let after = polygon_inertia(&shape.0.vertices, 1.0);
+    assert!((after.trace() / before.trace() - 0.9f64.powi(4)).abs() < 1e-12);
+}
+
+#[test]
 fn micro_measurements_run_every_n_steps_and_rotation_is_measured_from_the_reference() {
     let (b, n) = packing(false, 3);
     let mut sim = b.build().unwrap();
