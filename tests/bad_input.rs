@@ -16,10 +16,15 @@ fn polydem(args: &[String]) -> (i32, String, String) {
     (out.status.code().unwrap_or(-1), s(&out.stdout), s(&out.stderr))
 }
 
+/// The test's directory, emptied once per test process.
 fn dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("polydem-bad-input-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        let d = crate::common::scratch("bad-input");
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    })
+    .clone()
 }
 
 fn path(p: &Path) -> String {
@@ -419,7 +424,7 @@ fn bad_input_is_refused_with_a_message_naming_it() {
 /// steps, strain 0.001); without it the same command is refused.
 #[test]
 fn bad_input_overwrite_replaces_an_earlier_run() {
-    let d = std::env::temp_dir().join(format!("polydem-bad-overwrite-{}", std::process::id()));
+    let d = crate::common::scratch("bad-overwrite");
     std::fs::create_dir_all(&d).unwrap();
     let good = path(&d.join("good.json"));
     packing().write(&good).unwrap();

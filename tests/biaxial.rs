@@ -37,7 +37,7 @@ fn packing() -> Packing {
 
 #[test]
 fn biaxial_example_holds_sigma_3_and_peaks_at_a_granular_friction_angle() {
-    let dir = std::env::temp_dir().join(format!("polydem-biaxial-{}", std::process::id()));
+    let dir = crate::common::scratch("biaxial");
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("biaxial.csv");
     let p = 1.6e5;

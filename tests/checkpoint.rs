@@ -18,9 +18,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("polydem-checkpoint-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    crate::common::scratch(&format!("checkpoint-{name}"))
 }
 
 fn packing() -> Packing {

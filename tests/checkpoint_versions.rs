@@ -21,8 +21,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("polydem-versions-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
+    let d = crate::common::scratch(&format!("versions-{name}"));
     std::fs::create_dir_all(&d).unwrap();
     d
 }

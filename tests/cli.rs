@@ -39,7 +39,7 @@ fn generate_rejects_bad_values_naming_them() {
 
 #[test]
 fn generate_writes_a_compressed_packing() {
-    let dir = std::env::temp_dir().join(format!("polydem-cli-{}", std::process::id()));
+    let dir = crate::common::scratch("cli");
     std::fs::create_dir_all(&dir).unwrap();
     let (json, svg) = (dir.join("p.json"), dir.join("p.svg"));
     let (code, out, err) = polydem(&[

@@ -144,3 +144,32 @@ pub fn fast_small_shear(strain: f64) -> polydem::shear::ShearConfig {
         ..polydem::shear::ShearConfig::default()
     }
 }
+
+/// A scratch path for one test: `name` under this test process's directory in cargo's
+/// temporary directory for integration tests (`target/tmp`, which `cargo clean` empties),
+/// removed first if a path of that name is there. The directories of earlier test processes
+/// that are more than an hour old are removed when a process first asks for one, so repeated
+/// test runs do not fill the disk; the last run's files stay for inspection.
+pub fn scratch(name: &str) -> std::path::PathBuf {
+    static ROOT: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+    let root = ROOT.get_or_init(|| {
+        let base = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+        let own = format!("polydem-tests-{}", std::process::id());
+        let hour = std::time::Duration::from_secs(3600);
+        for entry in std::fs::read_dir(base).into_iter().flatten().flatten() {
+            let stale =
+                entry.metadata().and_then(|m| m.modified()).is_ok_and(|t| t.elapsed().is_ok_and(|age| age > hour));
+            let file_name = entry.file_name();
+            let name = file_name.to_string_lossy();
+            if name.starts_with("polydem-tests-") && name != own && stale {
+                let _ = std::fs::remove_dir_all(entry.path());
+            }
+        }
+        base.join(own)
+    });
+    std::fs::create_dir_all(root).expect("the test scratch directory");
+    let path = root.join(name);
+    let _ = std::fs::remove_dir_all(&path);
+    let _ = std::fs::remove_file(&path);
+    path
+}

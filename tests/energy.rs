@@ -46,7 +46,7 @@ fn dashpots_dissipate_the_kinetic_energy_a_damped_collision_loses() {
 fn walls_work_equals_the_grains_energy_budget_in_a_sheared_cell() {
     use polydem::shear::*;
     let packing = shrunk_tessellation(200, 20.0, 10.0, 3, 0.9);
-    let dir = std::env::temp_dir().join(format!("polydem-energy-{}", std::process::id()));
+    let dir = crate::common::scratch("energy");
     let cfg = ShearConfig {
         velocity: 1.6,
         strain: 0.3,

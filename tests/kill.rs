@@ -13,9 +13,7 @@ use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("polydem-kill-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    crate::common::scratch(&format!("kill-{name}"))
 }
 
 /// The packing and the configuration shared by the runs below.

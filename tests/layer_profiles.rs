@@ -84,7 +84,7 @@ fn mean_spin_is_half_the_vorticity_in_a_cell_of_the_papers_height() {
         layers: 20,
         ..ShearConfig::default()
     };
-    let dir = std::env::temp_dir().join(format!("polydem-spin-test-{}", std::process::id()));
+    let dir = crate::common::scratch("spin-test");
     let o = run_shear(&cfg, &packing, &dir, false).expect("run");
     assert!(dir.join("layers.csv").exists());
     let window: Vec<&(f64, LayerSeries)> = o.layers.iter().filter(|(g, _)| *g >= 0.5).collect();

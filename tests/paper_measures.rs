@@ -101,7 +101,7 @@ fn run() -> &'static (RunOutcome, std::path::PathBuf, f64) {
             threads: 1,
             ..ShearConfig::default()
         };
-        let dir = std::env::temp_dir().join(format!("polydem-measures-test-{}", std::process::id()));
+        let dir = crate::common::scratch("measures-test");
         let o = run_shear(&cfg, &packing, &dir, false).expect("run");
         let width = o.width;
         (o, dir, width)

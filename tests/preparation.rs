@@ -56,7 +56,7 @@ fn start_state(orientation: Orientation, aspect: f64, seed: u64) -> StartState {
     let cp = CompressParams { threads: 1, ..CompressParams::default() };
     let g = generate(&loose(120, 12.0, 10.0, aspect, orientation, seed), &cp).expect("compression");
     let cfg = ShearConfig { strain: 0.001, steady_from: 0.0, every: 100, threads: 1, ..ShearConfig::default() };
-    let dir = std::env::temp_dir().join(format!("polydem-start-{}-{}", orientation.name(), std::process::id()));
+    let dir = crate::common::scratch(&format!("start-{}", orientation.name()));
     let o = run_shear(&cfg, &g.packing, &dir, false).expect("run");
     let s = o.start;
     eprintln!(

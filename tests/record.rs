@@ -25,7 +25,7 @@ fn small_packing(seed: u64, scale: f64) -> Packing {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("polydem-record-{}-{name}", std::process::id()))
+    crate::common::scratch(&format!("record-{name}"))
 }
 
 /// Frame interval of the shared run, steps (a multiple of its sampling interval 20).

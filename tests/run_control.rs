@@ -14,9 +14,7 @@ use polydem::shear::{ShearConfig, run_shear};
 use polydem::simulation::Simulation;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("polydem-control-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    crate::common::scratch(&format!("control-{name}"))
 }
 
 fn packing() -> Packing {

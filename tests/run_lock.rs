@@ -9,8 +9,7 @@ use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("polydem-lock-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
+    let d = crate::common::scratch(&format!("lock-{name}"));
     std::fs::create_dir_all(&d).unwrap();
     d
 }

@@ -23,7 +23,7 @@ fn steady_run() -> &'static (RunOutcome, std::path::PathBuf) {
     static RUN: OnceLock<(RunOutcome, std::path::PathBuf)> = OnceLock::new();
     RUN.get_or_init(|| {
         let cfg = steady_config();
-        let dir = std::env::temp_dir().join(format!("polydem-shear-test-{}", std::process::id()));
+        let dir = crate::common::scratch("shear-test");
         let o = run_shear(&cfg, &small_packing(3), &dir, false).expect("run");
         (o, dir)
     })
@@ -109,7 +109,7 @@ fn velocity_profile_is_continuous_across_the_periodic_seam() {
     // 2 d of x = 0 on either side) equals the mean over the whole cell at the same height.
     let packing = small_packing(7);
     let cfg = ShearConfig { velocity: 1.6, strain: 0.3, steady_from: 0.1, every: 500, ..ShearConfig::default() };
-    let dir = std::env::temp_dir().join(format!("polydem-seam-test-{}", std::process::id()));
+    let dir = crate::common::scratch("seam-test");
     let o = run_shear(&cfg, &packing, &dir, false).unwrap();
     assert!(matches!(o.ending, polydem::shear::run::RunEnding::Completed));
     // Rebuild and shear again, this time collecting velocities by position.

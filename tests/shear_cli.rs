@@ -13,7 +13,7 @@ fn polydem(args: &[&str]) -> (i32, String, String) {
 }
 
 fn tmp(name: &str) -> std::path::PathBuf {
-    std::env::temp_dir().join(format!("polydem-cli-{}-{name}", std::process::id()))
+    crate::common::scratch(&format!("cli-{name}"))
 }
 
 #[test]

@@ -11,8 +11,7 @@ use std::time::{Duration, Instant};
 use polydem::study::Study;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("polydem-study-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
+    let d = crate::common::scratch(&format!("study-{name}"));
     std::fs::create_dir_all(&d).unwrap();
     d
 }

@@ -91,7 +91,7 @@ fn compression_reaches_the_target_and_wall_stress_equals_contact_stress() {
         }
     }
     // Round trip through a file, material and preparation included, bit for bit.
-    let path = std::env::temp_dir().join(format!("polydem-compressed-{}.json", std::process::id()));
+    let path = crate::common::scratch("compressed.json");
     pk.write(&path).unwrap();
     let back = Packing::read(&path).unwrap();
     std::fs::remove_file(&path).ok();

@@ -146,7 +146,7 @@ fn generate_reports_the_memory_of_the_paper_preparation_and_of_an_agitated_one()
     assert!(p1.tessellation_memory.unwrap() < 0.3);
     assert!(p0.agitation.is_none() && p1.agitation.unwrap() >= 6.0);
     assert!(!p0.hold_rotations && p1.hold_rotations && p1.spread == 2.0);
-    let dir = std::env::temp_dir().join(format!("polydem-memory-{}", std::process::id()));
+    let dir = crate::common::scratch("memory");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("agitated.json");
     agitated.packing.write(&path).unwrap();

@@ -18,7 +18,7 @@ fn packing() -> Packing {
 #[test]
 fn packing_file_round_trip() {
     let p = packing();
-    let path = std::env::temp_dir().join(format!("polydem-sample-{}.json", std::process::id()));
+    let path = crate::common::scratch("sample.json");
     p.write(&path).unwrap();
     let q = Packing::read(&path).unwrap();
     std::fs::remove_file(&path).ok();
