@@ -102,11 +102,31 @@ pub fn pair_key(id_a: u32, id_b: u32) -> u64 {
     ((a as u64) << 32) | b as u64
 }
 
-/// The items sorted by a key that is unique to each (a [`pair_key`]), each key computed once
-/// (not once per comparison, through the item's references).
-pub fn sorted_by_unique_key<T>(items: impl Iterator<Item = T>, key: impl Fn(&T) -> u64) -> Vec<T> {
+/// The items sorted by a key that is unique to each (a [`pair_key`]), each key computed once.
+///
+/// A least-significant-digit radix sort over the key's bytes, skipping the bytes that all
+/// keys share (for pair keys of grains numbered below 65 536, four passes). With unique keys
+/// every correct sort gives this one order.
+pub fn sorted_by_unique_key<T: Copy>(items: impl Iterator<Item = T>, key: impl Fn(&T) -> u64) -> Vec<T> {
     let mut keyed: Vec<(u64, T)> = items.map(|t| (key(&t), t)).collect();
-    keyed.sort_unstable_by_key(|k| k.0);
+    let (any, all) = keyed.iter().fold((0u64, u64::MAX), |(any, all), k| (any | k.0, all & k.0));
+    let mut spare = keyed.clone();
+    for shift in (0..64).step_by(8).filter(|s| ((any ^ all) >> s) & 0xff != 0) {
+        let digit = |k: u64| ((k >> shift) & 0xff) as usize;
+        let mut start = [0usize; 257];
+        for k in &keyed {
+            start[digit(k.0) + 1] += 1;
+        }
+        for d in 0..256 {
+            start[d + 1] += start[d];
+        }
+        for k in &keyed {
+            let at = &mut start[digit(k.0)];
+            spare[*at] = *k;
+            *at += 1;
+        }
+        std::mem::swap(&mut keyed, &mut spare);
+    }
     keyed.into_iter().map(|k| k.1).collect()
 }
 
