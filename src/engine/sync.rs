@@ -225,18 +225,17 @@ impl Engine {
         refill(&mut t.wall, bodies.iter().map(|b| (b.wall != FREE).then(|| self.walls[b.wall as usize].entity)));
         refill(&mut t.radius, bodies.iter().map(|b| b.radius));
         refill(&mut t.area, bodies.iter().map(|b| b.area));
-        let boxes = || {
-            self.ranges.iter().map(|&(v0, v1)| {
-                let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
-                for q in &self.vertices[v0 as usize..v1 as usize] {
-                    lo = lo.min(*q);
-                    hi = hi.max(*q);
-                }
-                (lo, hi)
-            })
-        };
-        refill(&mut t.aabb_min, boxes().map(|b| b.0));
-        refill(&mut t.aabb_max, boxes().map(|b| b.1));
+        t.aabb_min.clear();
+        t.aabb_max.clear();
+        for &(v0, v1) in &self.ranges {
+            let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+            for q in &self.vertices[v0 as usize..v1 as usize] {
+                lo = lo.min(*q);
+                hi = hi.max(*q);
+            }
+            t.aabb_min.push(lo);
+            t.aabb_max.push(hi);
+        }
     }
 
     /// Write the engine's state into the ECS at the end of step `step`.

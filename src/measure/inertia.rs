@@ -23,7 +23,7 @@
 use glam::DVec2;
 
 use super::tensor2::{Tensor2, fold_axis_deg};
-use crate::geometry::{Polygon, mass_properties, polygon_area};
+use crate::geometry::{Polygon, mass_properties};
 
 /// Inertia tensor of a uniform polygon (vertices in any frame, counter-clockwise, m) of
 /// areal density `rho` (kg/m²), about its own centroid, in the frame of the vertices, kg·m².
@@ -38,15 +38,15 @@ pub fn world_inertia(body: &Tensor2, angle: f64) -> Tensor2 {
 }
 
 /// What a grain's inertia tensor and orientation need of its body-frame shape, formed once
-/// per shape (a shape does not change while a grain moves): its area (m²), its geometric
-/// second moments about the centroid (`∫y² dA`, `∫xy dA`, `∫x² dA`, m⁴) and the long axis of
-/// its body-frame tensor (degrees).
+/// per shape (a shape does not change while a grain moves): its area, its inertia tensor at
+/// unit density and that tensor's long axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShapeMoments {
     /// Area, m².
     pub area: f64,
-    /// `(∫y² dA, ∫xy dA, ∫x² dA)` about the centroid in the body frame, m⁴.
-    pub second: (f64, f64, f64),
+    /// The body-frame tensor at unit areal density, `[i_xx, i_xy, i_yy]` (m⁴, i.e. kg·m² per
+    /// kg/m²), as [`mass_properties`] forms it.
+    pub unit_tensor: [f64; 3],
     /// [`long_axis_deg`] of the body-frame tensor, degrees in [0°, 180°).
     pub long_axis_deg: f64,
 }
@@ -55,22 +55,16 @@ impl ShapeMoments {
     /// The moments of a body-frame shape.
     pub fn of(shape: &Polygon) -> Self {
         let unit = mass_properties(&shape.vertices, 1.0);
-        let [iyy, minus_ixy, ixx] = unit.inertia_tensor;
-        let body = Tensor2::from_sym_array(unit.inertia_tensor);
-        Self {
-            area: polygon_area(&shape.vertices),
-            second: (iyy, -minus_ixy, ixx),
-            long_axis_deg: long_axis_deg(&body),
-        }
+        let long_axis_deg = long_axis_deg(&Tensor2::from_sym_array(unit.inertia_tensor));
+        Self { area: unit.area, unit_tensor: unit.inertia_tensor, long_axis_deg }
     }
 
     /// The world-frame inertia tensor of a grain of this shape, of `mass` (kg, uniform density
-    /// `mass / area`) turned by `angle` (rad), kg·m².
+    /// `mass / area`) turned by `angle` (rad), kg·m². The products are those
+    /// [`mass_properties`] forms at that density (a sign or a factor 1 changes no bit).
     pub fn inertia(&self, angle: f64, mass: f64) -> Tensor2 {
         let rho = if self.area > 0.0 { mass / self.area } else { 0.0 };
-        let (iyy, ixy, ixx) = self.second;
-        // The products `mass_properties` forms with this density.
-        world_inertia(&Tensor2::from_sym_array([rho * iyy, -rho * ixy, rho * ixx]), angle)
+        world_inertia(&Tensor2::from_sym_array(self.unit_tensor.map(|u| rho * u)), angle)
     }
 
     /// θ^p of a grain of this shape turned by `angle` (rad): the body tensor's long axis plus
