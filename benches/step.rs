@@ -235,6 +235,8 @@ fn main() {
         let repeats = if n >= 200_000 { 1 } else { 3 };
         let (mut rates, mut last) = (Vec::new(), None);
         for _ in 0..repeats {
+            // The previous simulation is freed first, so the peak RSS is one simulation's.
+            drop(last.take());
             let mut sim = dense(n, threads);
             sim.run(100);
             let t0 = Instant::now();
